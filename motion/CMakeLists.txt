@@ -1,0 +1,11 @@
+# motion: C3D, skeleton solve, BVH, CAU clip library, stitching, blending, metrics. Depends on core only.
+file(GLOB MOTION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(NOT MOTION_SOURCES)
+  add_library(choreo_motion INTERFACE)
+  target_include_directories(choreo_motion INTERFACE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(choreo_motion INTERFACE choreo_core)
+  return()
+endif()
+add_library(choreo_motion STATIC ${MOTION_SOURCES})
+target_include_directories(choreo_motion PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(choreo_motion PUBLIC choreo_core)
