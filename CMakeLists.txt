@@ -23,6 +23,8 @@ elseif(CHOREO_ARCH STREQUAL "avx2")
   add_compile_options(-mavx2 -mfma)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Eigen must never thread on its own: our kernels split work by output, deterministically.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE)
 if(CHOREO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
