@@ -17,7 +17,6 @@ function(choreo_test name dir)
   endif()
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE choreo_test_main ${ARGN})
-  add_dependencies(${name} choreo)
   catch_discover_tests(${name} TEST_PREFIX "${dir}: " PROPERTIES TIMEOUT 900
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endfunction()
@@ -28,6 +27,9 @@ choreo_test(test_nn nn choreo_nn)
 choreo_test(test_audio audio choreo_audio)
 choreo_test(test_motion motion choreo_motion)
 choreo_test(test_apps apps choreo_nn choreo_audio choreo_motion)
+if(TARGET test_apps)
+  add_dependencies(test_apps choreo)  # end-to-end tests run the built binary
+endif()
 
 if(CHOREO_FUZZ)
   add_subdirectory(fuzz)
