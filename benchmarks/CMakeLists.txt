@@ -1,11 +1,6 @@
-# benchmarks: the CPU hot loops, each validated against its reference before it is timed.
+# benchmarks: the CPU hot loops, each validated against its reference before it is timed. An OBJECT
+# library so every case file's static registration lands in the choreo binary.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(NOT BENCH_SOURCES)
-  add_library(choreo_bench INTERFACE)
-  target_include_directories(choreo_bench INTERFACE ${CMAKE_SOURCE_DIR})
-  target_link_libraries(choreo_bench INTERFACE choreo_nn choreo_core)
-  return()
-endif()
-add_library(choreo_bench STATIC ${BENCH_SOURCES})
+add_library(choreo_bench OBJECT ${BENCH_SOURCES})
 target_include_directories(choreo_bench PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(choreo_bench PUBLIC choreo_nn choreo_core)
