@@ -1,0 +1,327 @@
+// Convolution and pooling kernels: conv2d (and conv1d as its H = 1 case), conv_transpose2d and
+// max_pool2d, each forward next to its backward. Convolutions go through im2col + the tiled GEMM.
+//
+// Threading: forward and the input gradient split by sample (each out[n] / dinp[n] is one iteration's).
+// Weight gradients sum over the batch: samples are cut into kGroups contiguous groups (a function of N
+// only), each group accumulates its own partial in sample order, and the partials are then added in
+// group order — the same arithmetic at any thread count. Bias gradients split by output channel.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/kernels.h"
+#include "core/ops_util.h"
+
+namespace choreo::kernels {
+
+ConvGeom& ConvGeom::finish() {
+  Ho = (H + 2 * ph - dh * (KH - 1) - 1) / sh + 1;
+  Wo = (W + 2 * pw - dw * (KW - 1) - 1) / sw + 1;
+  if (H + 2 * ph - dh * (KH - 1) - 1 < 0) Ho = 0;
+  if (W + 2 * pw - dw * (KW - 1) - 1 < 0) Wo = 0;
+  return *this;
+}
+
+ConvGeom conv2d_geom(index_t N, index_t Ci, index_t H, index_t W, index_t Co, index_t KH, index_t KW, int stride,
+                     int padding) {
+  ConvGeom g;
+  g.N = N, g.Ci = Ci, g.H = H, g.W = W, g.Co = Co, g.KH = KH, g.KW = KW;
+  g.sh = g.sw = stride;
+  g.ph = g.pw = padding;
+  return g.finish();
+}
+
+ConvGeom conv1d_geom(index_t N, index_t Ci, index_t L, index_t Co, index_t K, int stride, int padding, int dilation) {
+  ConvGeom g;
+  g.N = N, g.Ci = Ci, g.H = 1, g.W = L, g.Co = Co, g.KH = 1, g.KW = K;
+  g.sw = stride;
+  g.pw = padding;
+  g.dw = dilation;
+  return g.finish();
+}
+
+ConvGeom conv_transpose2d_geom(index_t N, index_t Ci, index_t H, index_t W, index_t Co, index_t KH, index_t KW,
+                               int stride, int padding) {
+  ConvGeom g;
+  g.N = N, g.Ci = Ci, g.H = H, g.W = W, g.Co = Co, g.KH = KH, g.KW = KW;
+  g.sh = g.sw = stride;
+  g.ph = g.pw = padding;
+  g.Ho = std::max<index_t>(0, (H - 1) * stride - 2 * padding + KH);
+  g.Wo = std::max<index_t>(0, (W - 1) * stride - 2 * padding + KW);
+  return g;
+}
+
+namespace {
+
+constexpr index_t kGroups = 16;  // batch groups for weight-gradient partials (fixed, not per thread)
+
+// The patch geometry of im2col: an image [C, H, W] seen through KH×KW windows (stride, padding,
+// dilation) at OH×OW positions. Column matrix: [C·KH·KW, OH·OW].
+struct Patch {
+  index_t C, H, W, KH, KW;
+  int sh, sw, ph, pw, dh, dw;
+  index_t OH, OW;
+  bool identity() const {  // a 1×1, stride-1, unpadded conv: the columns are the image itself
+    return KH == 1 && KW == 1 && sh == 1 && sw == 1 && ph == 0 && pw == 0 && OH == H && OW == W;
+  }
+};
+
+Patch conv_patch(const ConvGeom& g) { return {g.Ci, g.H, g.W, g.KH, g.KW, g.sh, g.sw, g.ph, g.pw, g.dh, g.dw, g.Ho, g.Wo}; }
+// For the transposed conv, the "image" is its output [Co, Ho, Wo] and the positions its input H×W.
+Patch transposed_patch(const ConvGeom& g) { return {g.Co, g.Ho, g.Wo, g.KH, g.KW, g.sh, g.sw, g.ph, g.pw, 1, 1, g.H, g.W}; }
+
+// The range of output positions o in [0, O) whose tap i = o·s − p + k·d lands inside [0, n).
+inline void valid_range(index_t O, index_t n, int s, int p, index_t k, int d, index_t& lo, index_t& hi) {
+  const index_t off = k * d - p;  // i = o·s + off
+  lo = off >= 0 ? 0 : (-off + s - 1) / s;
+  hi = (n - off + s - 1) / s;  // first o with o·s + off >= n
+  if (n - off <= 0) hi = 0;
+  hi = std::min(hi, O);
+  if (lo > hi) lo = hi;
+}
+
+// col [C·KH·KW, OH·OW] = patches of img [C, H, W]
+void im2col(const real* img, real* col, const Patch& p) {
+  const index_t P = p.OH * p.OW;
+  for (index_t c = 0; c < p.C; ++c)
+    for (index_t kh = 0; kh < p.KH; ++kh)
+      for (index_t kw = 0; kw < p.KW; ++kw) {
+        real* row = col + ((c * p.KH + kh) * p.KW + kw) * P;
+        index_t w_lo, w_hi;
+        valid_range(p.OW, p.W, p.sw, p.pw, kw, p.dw, w_lo, w_hi);
+        for (index_t oh = 0; oh < p.OH; ++oh) {
+          real* r = row + oh * p.OW;
+          const index_t ih = oh * p.sh - p.ph + kh * p.dh;
+          if (ih < 0 || ih >= p.H) {
+            std::fill(r, r + p.OW, real(0));
+            continue;
+          }
+          const real* src = img + (c * p.H + ih) * p.W;  // tap (oh, ow) is src[ow·sw + off]
+          const index_t off = kw * p.dw - p.pw;
+          std::fill(r, r + w_lo, real(0));
+          if (p.sw == 1) {
+            if (w_hi > w_lo) std::memcpy(r + w_lo, src + w_lo + off, static_cast<size_t>(w_hi - w_lo) * sizeof(real));
+          } else {
+            for (index_t ow = w_lo; ow < w_hi; ++ow) r[ow] = src[ow * p.sw + off];
+          }
+          std::fill(r + w_hi, r + p.OW, real(0));
+        }
+      }
+}
+
+// img [C, H, W] += the columns col [C·KH·KW, OH·OW] scattered back (the adjoint of im2col). Serial
+// within the image, rows in a fixed order.
+void col2im_add(const real* col, real* img, const Patch& p) {
+  const index_t P = p.OH * p.OW;
+  for (index_t c = 0; c < p.C; ++c)
+    for (index_t kh = 0; kh < p.KH; ++kh)
+      for (index_t kw = 0; kw < p.KW; ++kw) {
+        const real* row = col + ((c * p.KH + kh) * p.KW + kw) * P;
+        index_t w_lo, w_hi;
+        valid_range(p.OW, p.W, p.sw, p.pw, kw, p.dw, w_lo, w_hi);
+        for (index_t oh = 0; oh < p.OH; ++oh) {
+          const index_t ih = oh * p.sh - p.ph + kh * p.dh;
+          if (ih < 0 || ih >= p.H) continue;
+          const real* r = row + oh * p.OW;
+          real* dst = img + (c * p.H + ih) * p.W;
+          const index_t off = kw * p.dw - p.pw;
+          for (index_t ow = w_lo; ow < w_hi; ++ow) dst[ow * p.sw + off] += r[ow];
+        }
+      }
+}
+
+// dbias[co] += Σ_n Σ_p dout[n, co, p], dout [N, Co, P]: split by channel, samples in order.
+void bias_grad(real* dbias, const real* dout, index_t N, index_t Co, index_t P) {
+  CHOREO_OMP_FOR_IF(Co > 1 && N * Co * P > detail::kParallelMin)
+  for (index_t co = 0; co < Co; ++co) {
+    real s = 0;
+    for (index_t n = 0; n < N; ++n) {
+      const real* d = dout + (n * Co + co) * P;
+      for (index_t i = 0; i < P; ++i) s += d[i];
+    }
+    dbias[co] += s;
+  }
+}
+
+void add_bias(real* out, const real* bias, index_t Co, index_t P) {
+  for (index_t co = 0; co < Co; ++co) {
+    real* o = out + co * P;
+    for (index_t i = 0; i < P; ++i) o[i] += bias[co];
+  }
+}
+
+// dweight [len] += Σ_g partial [G, len], groups in order; split by element.
+void reduce_partials(real* dweight, const real* partial, index_t G, index_t len) {
+  CHOREO_OMP_FOR_IF(G * len > detail::kParallelMin)
+  for (index_t j = 0; j < len; ++j) {
+    real s = dweight[j];
+    for (index_t gi = 0; gi < G; ++gi) s += partial[gi * len + j];
+    dweight[j] = s;
+  }
+}
+
+// Samples [begin, end) of group gi when N samples are cut into G contiguous groups.
+inline void group_range(index_t N, index_t G, index_t gi, index_t& begin, index_t& end) {
+  begin = gi * N / G;
+  end = (gi + 1) * N / G;
+}
+
+}  // namespace
+
+// ---- conv2d -----------------------------------------------------------------------------------------
+
+void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
+  const Patch pt = conv_patch(g);
+  const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W;
+  const bool ident = pt.identity();
+  CHOREO_OMP_FOR_IF(g.N > 1)
+  for (index_t n = 0; n < g.N; ++n) {
+    Buffer col(ident ? 0 : CK * P);  // scratch from the caching allocator
+    const real* c = inp + n * g.Ci * HW;
+    if (!ident) {
+      im2col(c, col.data(), pt);
+      c = col.data();
+    }
+    real* o = out + n * g.Co * P;
+    gemm(false, false, g.Co, P, CK, weight, c, o, false);  // o [Co, P] = weight [Co, CK] · col [CK, P]
+    if (bias) add_bias(o, bias, g.Co, P);
+  }
+}
+
+void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
+                     const ConvGeom& g) {
+  const Patch pt = conv_patch(g);
+  const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W, WL = g.Co * CK;
+  const bool ident = pt.identity();
+  const index_t G = std::min(g.N, kGroups);
+  Buffer partial(dweight ? G * WL : 0);  // [G, Co, CK] per-group weight gradients
+  if (dinp || dweight) {
+    CHOREO_OMP_FOR_IF(G > 1)
+    for (index_t gi = 0; gi < G; ++gi) {
+      Buffer col(ident || !dweight ? 0 : CK * P), dcol(ident || !dinp ? 0 : CK * P);
+      index_t n0, n1;
+      group_range(g.N, G, gi, n0, n1);
+      for (index_t n = n0; n < n1; ++n) {
+        const real* d = dout + n * g.Co * P;  // [Co, P]
+        if (dweight) {
+          const real* c = inp + n * g.Ci * HW;
+          if (!ident) {
+            im2col(c, col.data(), pt);
+            c = col.data();
+          }
+          // partial[gi] (+)= d [Co, P] · colᵀ [P, CK]
+          gemm(false, true, g.Co, CK, P, d, c, partial.data() + gi * WL, n > n0);
+        }
+        if (dinp) {
+          real* di = dinp + n * g.Ci * HW;
+          if (ident) {
+            gemm(true, false, CK, P, g.Co, weight, d, di, true);  // di += weightᵀ · d
+          } else {
+            gemm(true, false, CK, P, g.Co, weight, d, dcol.data(), false);  // dcol = weightᵀ · d
+            col2im_add(dcol.data(), di, pt);
+          }
+        }
+      }
+    }
+  }
+  if (dweight) reduce_partials(dweight, partial.data(), G, WL);
+  if (dbias) bias_grad(dbias, dout, g.N, g.Co, P);
+}
+
+// ---- conv1d: the H = KH = 1 case of conv2d ------------------------------------------------------------
+
+void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
+  conv2d_forward(out, inp, weight, bias, g);
+}
+void conv1d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
+                     const ConvGeom& g) {
+  conv2d_backward(dinp, dweight, dbias, dout, inp, weight, g);
+}
+
+// ---- conv_transpose2d ------------------------------------------------------------------------------
+
+void conv_transpose2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
+  const Patch pt = transposed_patch(g);
+  const index_t CK = g.Co * g.KH * g.KW, HW = g.H * g.W, P = g.Ho * g.Wo;
+  CHOREO_OMP_FOR_IF(g.N > 1)
+  for (index_t n = 0; n < g.N; ++n) {
+    Buffer col(CK * HW);
+    // col [Co·KH·KW, H·W] = weightᵀ (weight stored [Ci, CK]) · inp[n] [Ci, H·W]
+    gemm(true, false, CK, HW, g.Ci, weight, inp + n * g.Ci * HW, col.data(), false);
+    real* o = out + n * g.Co * P;
+    std::fill(o, o + g.Co * P, real(0));
+    col2im_add(col.data(), o, pt);
+    if (bias) add_bias(o, bias, g.Co, P);
+  }
+}
+
+void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
+                               const real* weight, const ConvGeom& g) {
+  const Patch pt = transposed_patch(g);
+  const index_t CK = g.Co * g.KH * g.KW, HW = g.H * g.W, P = g.Ho * g.Wo, WL = g.Ci * CK;
+  const index_t G = std::min(g.N, kGroups);
+  Buffer partial(dweight ? G * WL : 0);  // [G, Ci, CK]
+  if (dinp || dweight) {
+    CHOREO_OMP_FOR_IF(G > 1)
+    for (index_t gi = 0; gi < G; ++gi) {
+      Buffer dcol(CK * HW);
+      index_t n0, n1;
+      group_range(g.N, G, gi, n0, n1);
+      for (index_t n = n0; n < n1; ++n) {
+        im2col(dout + n * g.Co * P, dcol.data(), pt);  // dcol [CK, H·W]
+        // dinp[n] [Ci, HW] += weight [Ci, CK] · dcol [CK, HW]
+        if (dinp) gemm(false, false, g.Ci, HW, CK, weight, dcol.data(), dinp + n * g.Ci * HW, true);
+        // partial[gi] [Ci, CK] (+)= inp[n] [Ci, HW] · dcolᵀ [HW, CK]
+        if (dweight) gemm(false, true, g.Ci, CK, HW, inp + n * g.Ci * HW, dcol.data(), partial.data() + gi * WL, n > n0);
+      }
+    }
+  }
+  if (dweight) reduce_partials(dweight, partial.data(), G, WL);
+  if (dbias) bias_grad(dbias, dout, g.N, g.Co, P);
+}
+
+// ---- max_pool2d -----------------------------------------------------------------------------------
+// One (n, c) plane per iteration. The argmax is the first maximum in window order (a NaN wins).
+
+namespace {
+inline index_t window_argmax(const real* x, index_t W, index_t oh, index_t ow, int k, int s) {
+  index_t best = (oh * s) * W + ow * s;
+  real bv = x[best];
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) {
+      const index_t idx = (oh * s + i) * W + ow * s + j;
+      const real v = x[idx];
+      if (v > bv || (std::isnan(v) && !std::isnan(bv))) {
+        bv = v;
+        best = idx;
+      }
+    }
+  return best;
+}
+}  // namespace
+
+void max_pool2d_forward(real* out, const real* inp, index_t N, index_t C, index_t H, index_t W, int k, int s) {
+  const index_t Ho = (H - k) / s + 1, Wo = (W - k) / s + 1;
+  CHOREO_OMP_FOR_IF(N * C > 1 && N * C * H * W > detail::kParallelMin)
+  for (index_t pl = 0; pl < N * C; ++pl) {
+    const real* x = inp + pl * H * W;
+    real* o = out + pl * Ho * Wo;
+    for (index_t oh = 0; oh < Ho; ++oh)
+      for (index_t ow = 0; ow < Wo; ++ow) o[oh * Wo + ow] = x[window_argmax(x, W, oh, ow, k, s)];
+  }
+}
+
+void max_pool2d_backward(real* dinp, const real* dout, const real* inp, index_t N, index_t C, index_t H, index_t W,
+                         int k, int s) {
+  const index_t Ho = (H - k) / s + 1, Wo = (W - k) / s + 1;
+  CHOREO_OMP_FOR_IF(N * C > 1 && N * C * H * W > detail::kParallelMin)
+  for (index_t pl = 0; pl < N * C; ++pl) {
+    const real* x = inp + pl * H * W;
+    const real* d = dout + pl * Ho * Wo;
+    real* dx = dinp + pl * H * W;
+    for (index_t oh = 0; oh < Ho; ++oh)
+      for (index_t ow = 0; ow < Wo; ++ow) dx[window_argmax(x, W, oh, ow, k, s)] += d[oh * Wo + ow];
+  }
+}
+
+}  // namespace choreo::kernels

@@ -1,0 +1,105 @@
+// conv1d, conv2d, conv_transpose2d and max_pool2d as autograd ops: shape checks, then the kernels of
+// core/kernels.h (kernels_conv.cpp) for both directions.
+#include <stdexcept>
+#include <string>
+
+#include "core/autograd.h"
+#include "core/kernels.h"
+#include "core/ops.h"
+
+namespace choreo {
+namespace {
+
+void check_bias(const char* op, const Tensor& bias, index_t Co, const Tensor& weight) {
+  if (bias.defined() && (bias.dim() != 1 || bias.size(0) != Co))
+    throw std::invalid_argument(std::string(op) + ": bias " + bias.shape().str() + " vs weight " +
+                                weight.shape().str() + " (need [" + std::to_string(Co) + "])");
+}
+
+std::vector<Tensor> edges(const Tensor& x, const Tensor& w, const Tensor& b) {
+  std::vector<Tensor> v{x, w};
+  if (b.defined()) v.push_back(b);
+  return v;
+}
+
+const real* data_or_null(const Tensor& t) { return t.defined() ? t.data() : nullptr; }
+
+void check_output(const char* op, const kernels::ConvGeom& g, const Tensor& x, const Tensor& w) {
+  if (g.Ho <= 0 || g.Wo <= 0)
+    throw std::invalid_argument(std::string(op) + ": input " + x.shape().str() + " is too small for weight " +
+                                w.shape().str() + " with this stride/padding/dilation");
+}
+
+}  // namespace
+
+Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv1dArgs a) {
+  if (x.dim() != 3 || weight.dim() != 3 || x.size(1) != weight.size(1))
+    throw std::invalid_argument("conv1d: input " + x.shape().str() + " vs weight " + weight.shape().str() +
+                                " (need [N, Ci, L] and [Co, Ci, K])");
+  if (a.stride < 1 || a.padding < 0 || a.dilation < 1)
+    throw std::invalid_argument("conv1d: need stride >= 1, padding >= 0, dilation >= 1");
+  check_bias("conv1d", bias, weight.size(0), weight);
+  const kernels::ConvGeom g =
+      kernels::conv1d_geom(x.size(0), x.size(1), x.size(2), weight.size(0), weight.size(2), a.stride, a.padding,
+                           a.dilation);
+  check_output("conv1d", g, x, weight);
+  Tensor out = Tensor::empty({g.N, g.Co, g.Wo});
+  kernels::conv1d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g);
+  // Saves the input and weight (the columns are recomputed in backward rather than kept).
+  return record(out, "conv1d", edges(x, weight, bias), [x, weight, bias, g](TensorImpl& o) {
+    kernels::conv1d_backward(grad_of(x), grad_of(weight), grad_of(bias), o.grad.data(), x.data(), weight.data(), g);
+  });
+}
+
+Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv2dArgs a) {
+  if (x.dim() != 4 || weight.dim() != 4 || x.size(1) != weight.size(1))
+    throw std::invalid_argument("conv2d: input " + x.shape().str() + " vs weight " + weight.shape().str() +
+                                " (need [N, Ci, H, W] and [Co, Ci, KH, KW])");
+  if (a.stride < 1 || a.padding < 0) throw std::invalid_argument("conv2d: need stride >= 1, padding >= 0");
+  check_bias("conv2d", bias, weight.size(0), weight);
+  const kernels::ConvGeom g = kernels::conv2d_geom(x.size(0), x.size(1), x.size(2), x.size(3), weight.size(0),
+                                                   weight.size(2), weight.size(3), a.stride, a.padding);
+  check_output("conv2d", g, x, weight);
+  Tensor out = Tensor::empty({g.N, g.Co, g.Ho, g.Wo});
+  kernels::conv2d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g);
+  // Saves the input and weight (the columns are recomputed in backward rather than kept).
+  return record(out, "conv2d", edges(x, weight, bias), [x, weight, bias, g](TensorImpl& o) {
+    kernels::conv2d_backward(grad_of(x), grad_of(weight), grad_of(bias), o.grad.data(), x.data(), weight.data(), g);
+  });
+}
+
+Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv2dArgs a) {
+  if (x.dim() != 4 || weight.dim() != 4 || x.size(1) != weight.size(0))
+    throw std::invalid_argument("conv_transpose2d: input " + x.shape().str() + " vs weight " +
+                                weight.shape().str() + " (need [N, Ci, H, W] and [Ci, Co, KH, KW])");
+  if (a.stride < 1 || a.padding < 0)
+    throw std::invalid_argument("conv_transpose2d: need stride >= 1, padding >= 0");
+  check_bias("conv_transpose2d", bias, weight.size(1), weight);
+  const kernels::ConvGeom g =
+      kernels::conv_transpose2d_geom(x.size(0), x.size(1), x.size(2), x.size(3), weight.size(1), weight.size(2),
+                                     weight.size(3), a.stride, a.padding);
+  check_output("conv_transpose2d", g, x, weight);
+  Tensor out = Tensor::empty({g.N, g.Co, g.Ho, g.Wo});
+  kernels::conv_transpose2d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g);
+  // Saves the input and weight.
+  return record(out, "conv_transpose2d", edges(x, weight, bias), [x, weight, bias, g](TensorImpl& o) {
+    kernels::conv_transpose2d_backward(grad_of(x), grad_of(weight), grad_of(bias), o.grad.data(), x.data(),
+                                       weight.data(), g);
+  });
+}
+
+Tensor max_pool2d(const Tensor& x, int kernel, int stride) {
+  if (stride == 0) stride = kernel;
+  if (x.dim() != 4 || kernel < 1 || stride < 1 || x.size(2) < kernel || x.size(3) < kernel)
+    throw std::invalid_argument("max_pool2d: input " + x.shape().str() + " with kernel " + std::to_string(kernel) +
+                                " stride " + std::to_string(stride) + " (need [N, C, H, W] with H, W >= kernel)");
+  const index_t N = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3);
+  Tensor out = Tensor::empty({N, C, (H - kernel) / stride + 1, (W - kernel) / stride + 1});
+  kernels::max_pool2d_forward(out.data(), x.data(), N, C, H, W, kernel, stride);
+  // Saves the input only: backward recomputes each window's argmax (no index tensor kept).
+  return record(out, "max_pool2d", {x}, [x, kernel, stride, N, C, H, W](TensorImpl& o) {
+    if (real* gx = grad_of(x)) kernels::max_pool2d_backward(gx, o.grad.data(), x.data(), N, C, H, W, kernel, stride);
+  });
+}
+
+}  // namespace choreo
