@@ -107,9 +107,11 @@ std::vector<std::string> load_cau_tags(const std::string& dir, std::map<std::str
       throw std::runtime_error(path + ": row " + std::to_string(row) + " has too few columns");
     const std::string& tag = cols[static_cast<size_t>(tag_col)];
     tags.push_back(tag);
-    if (beats) {
+    std::string& b = cols[static_cast<size_t>(beats_col)];
+    while (!b.empty() && (b.back() == '\r' || b.back() == ' ')) b.pop_back();
+    if (beats && !b.empty()) {  // the dataset has a duplicate T-0-0 row with no beat count
       try {
-        (*beats)[tag] = std::stoi(cols[static_cast<size_t>(beats_col)]);
+        (*beats)[tag] = std::stoi(b);
       } catch (const std::exception&) {
         throw std::runtime_error(path + ": row " + std::to_string(row) + ": beats is not a number");
       }

@@ -1,0 +1,23 @@
+// A song's stage-1 input (the 14-channel 100 fps matrix, beats, tempo), computed by the audio
+// front-end and optionally cached on disk as safetensors (keyed by the file's path, size and mtime,
+// so a changed file is recomputed).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "apps/stage1.h"
+
+namespace choreo::app {
+
+struct SongInput {
+  std::string path;
+  MusicMatrix music;
+  std::vector<double> beats;  // s
+  double tempo = 0;           // bpm
+  double duration = 0;        // s
+};
+
+// cache_dir empty: no cache.
+SongInput analyse_song(const std::string& path, const std::string& cache_dir = "");
+
+}  // namespace choreo::app

@@ -1,0 +1,231 @@
+// Stage 1: training the CAU predictor on expert dances and generating unit sequences for new music
+// (see stage1.h for the scheme).
+#include "apps/stage1.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <stdexcept>
+
+#include "apps/progress.h"
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "core/optim.h"
+
+namespace choreo::app {
+
+void music_window(const MusicMatrix& m, double center_s, int window, real* out) {
+  const int C = m.channels;
+  const int first = static_cast<int>(std::lround(center_s * 100.0)) - window / 2;
+  for (int c = 0; c < C; ++c) {
+    real* row = out + static_cast<size_t>(c) * window;
+    for (int w = 0; w < window; ++w) {
+      const int t = first + w;
+      row[w] = (t >= 0 && t < m.frames) ? static_cast<real>(m.x[static_cast<size_t>(t) * C + c]) : real(0);
+    }
+  }
+}
+
+std::vector<TrainingSequence> make_sequences(const ExpertDance& d, const MusicMatrix& music, const Vocabulary& v,
+                                             int length) {
+  // The full teacher-forced sequence: n units + EOD.
+  const double start = d.start_frame / 25.0, period = d.beat_period_s();
+  std::vector<double> centers;
+  std::vector<int> y_prev, target;
+  int beat = 0, prev = v.sod();
+  for (size_t i = 0; i < d.movements.size(); ++i) {
+    const int tok = v.id_of(d.movements[i]);
+    centers.push_back(start + beat * period);
+    y_prev.push_back(prev);
+    target.push_back(tok);
+    prev = tok;
+    beat += d.beats[i];
+  }
+  centers.push_back(start + beat * period);
+  y_prev.push_back(prev);
+  target.push_back(v.eod());
+
+  std::vector<TrainingSequence> out;
+  const int n = static_cast<int>(target.size());
+  const int hop = std::max(1, length / 2);
+  for (int s = 0;; s += hop) {
+    const int e = std::min(n, s + length);
+    TrainingSequence q;
+    q.dance = d.name;
+    q.music = &music;
+    q.centers_s.assign(centers.begin() + s, centers.begin() + e);
+    q.y_prev.assign(y_prev.begin() + s, y_prev.begin() + e);
+    q.target.assign(target.begin() + s, target.begin() + e);
+    out.push_back(std::move(q));
+    if (e == n) break;
+  }
+  return out;
+}
+
+namespace {
+
+constexpr int kIgnore = -100;
+
+// Packs sequences [first, last) of `order` into windows [B, T, C, W], y_prev and targets (padded
+// steps: target kIgnore).
+void make_batch(const std::vector<TrainingSequence>& seqs, const std::vector<int>& order, size_t first, size_t last,
+                const nn::CAUPredictorOptions& o, Tensor& windows, std::vector<int>& y_prev, std::vector<int>& target) {
+  const index_t B = static_cast<index_t>(last - first);
+  index_t T = 0;
+  for (size_t i = first; i < last; ++i) T = std::max<index_t>(T, static_cast<index_t>(seqs[static_cast<size_t>(order[i])].target.size()));
+  windows = Tensor::zeros({B, T, o.in_channels, o.window});
+  y_prev.assign(static_cast<size_t>(B * T), o.nil());
+  target.assign(static_cast<size_t>(B * T), kIgnore);
+  const index_t win = o.in_channels * o.window;
+  for (index_t b = 0; b < B; ++b) {
+    const TrainingSequence& q = seqs[static_cast<size_t>(order[first + static_cast<size_t>(b)])];
+    for (size_t t = 0; t < q.target.size(); ++t) {
+      music_window(*q.music, q.centers_s[t], o.window, windows.data() + (b * T + static_cast<index_t>(t)) * win);
+      y_prev[static_cast<size_t>(b * T) + t] = q.y_prev[t];
+      target[static_cast<size_t>(b * T) + t] = q.target[t];
+    }
+  }
+}
+
+}  // namespace
+
+void evaluate_stage1(nn::CAUPredictor& model, const std::vector<TrainingSequence>& seqs, double* nll, double* acc,
+                     double* top5) {
+  NoGradGuard ng;
+  const bool was_training = model.is_training();
+  model.eval();
+  double loss = 0;
+  long n = 0, hit = 0, hit5 = 0;
+  std::vector<int> order(seqs.size());
+  std::iota(order.begin(), order.end(), 0);
+  for (size_t s = 0; s < seqs.size(); s += 8) {
+    const size_t e = std::min(seqs.size(), s + 8);
+    Tensor windows;
+    std::vector<int> y_prev, target;
+    make_batch(seqs, order, s, e, model.options, windows, y_prev, target);
+    Tensor logp = model.forward(windows, y_prev);
+    const index_t V = model.options.vocab;
+    const real* lp = logp.data();
+    for (size_t i = 0; i < target.size(); ++i) {
+      if (target[i] == kIgnore) continue;
+      const real* row = lp + static_cast<index_t>(i) * V;
+      loss -= row[target[i]];
+      int better = 0;
+      for (index_t k = 0; k < V; ++k) better += row[k] > row[target[i]];
+      hit += better == 0;
+      hit5 += better < 5;
+      n++;
+    }
+  }
+  model.train(was_training);
+  *nll = n ? loss / n : 0;
+  *acc = n ? double(hit) / n : 0;
+  *top5 = n ? double(hit5) / n : 0;
+}
+
+Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSequence>& train,
+                          const std::vector<TrainingSequence>& val, const Stage1TrainOptions& opt) {
+  if (train.empty()) throw std::runtime_error("stage 1: no training sequences");
+  Generator gen(opt.seed ^ 0x5eedc0deULL);
+  RMSpropOptions ro;
+  ro.lr = opt.lr;
+  RMSprop rms(model.named_parameters(), ro);
+  model.train();
+  Stage1Report rep;
+  rep.train_sequences = static_cast<int>(train.size());
+  rep.val_sequences = static_cast<int>(val.size());
+  const size_t steps_per_epoch = (train.size() + static_cast<size_t>(opt.batch) - 1) / static_cast<size_t>(opt.batch);
+  Progress progress("train cau", static_cast<long>(steps_per_epoch) * opt.epochs);
+  for (int epoch = 0; epoch < opt.epochs; ++epoch) {
+    std::vector<int> order = randperm(static_cast<int>(train.size()), gen);
+    double epoch_loss = 0;
+    for (size_t s = 0; s < train.size(); s += static_cast<size_t>(opt.batch)) {
+      const size_t e = std::min(train.size(), s + static_cast<size_t>(opt.batch));
+      Tensor windows;
+      std::vector<int> y_prev, target;
+      make_batch(train, order, s, e, model.options, windows, y_prev, target);
+      rms.zero_grad();
+      Tensor logp = model.forward(windows, y_prev);
+      Tensor loss = nll_loss(reshape(logp, Shape{logp.size(0) * logp.size(1), logp.size(2)}), target, kIgnore);
+      loss.backward();
+      clip_grad_norm(rms.params(), opt.clip);
+      rms.step();
+      epoch_loss += loss.item();
+      rep.steps++;
+      progress.tick("epoch " + std::to_string(epoch + 1) + "/" + std::to_string(opt.epochs), loss.item());
+    }
+    rep.train_nll = epoch_loss / static_cast<double>(steps_per_epoch);
+    if (!val.empty() && (epoch + 1 == opt.epochs || (epoch + 1) % 10 == 0)) {
+      evaluate_stage1(model, val, &rep.val_nll, &rep.val_accuracy, &rep.val_top5);
+      progress.note("epoch " + std::to_string(epoch + 1) + ": train nll " + std::to_string(rep.train_nll) +
+                    ", val nll " + std::to_string(rep.val_nll) + ", val top-1 " + std::to_string(rep.val_accuracy) +
+                    ", top-5 " + std::to_string(rep.val_top5));
+    }
+  }
+  progress.done();
+  return rep;
+}
+
+std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
+                                          const std::vector<double>& beats, const std::vector<bool>& allowed_in,
+                                          const std::vector<int>& unit_beats, const GenerateOptions& opt) {
+  NoGradGuard ng;
+  model.eval();
+  const int V = vocab.size();
+  if (static_cast<int>(allowed_in.size()) != V || static_cast<int>(unit_beats.size()) != V)
+    throw std::invalid_argument("generate_units: allowed/unit_beats must cover the vocabulary");
+  std::string style = opt.style;
+  auto type_of = [&](int tok) { return vocab.tags[static_cast<size_t>(tok)].substr(0, 1); };
+  Generator gen(opt.seed);
+  std::vector<GeneratedUnit> out;
+  Tensor h;
+  int prev = vocab.sod();
+  int b = 0;
+  const int n_beats = static_cast<int>(beats.size());
+  Tensor window = Tensor::empty({1, model.options.in_channels, model.options.window});
+  while (b < n_beats) {
+    music_window(music, beats[static_cast<size_t>(b)], model.options.window, window.data());
+    Tensor m = model.encode(window);
+    auto [logp, h_next] = model.step(m, {prev}, h);
+    h = h_next;
+    // Candidates: CAUs with motion, of the style, that fit in the remaining beats.
+    std::vector<std::pair<double, int>> cand;
+    for (int tok = 0; tok < V; ++tok) {
+      if (!vocab.is_cau(tok) || !allowed_in[static_cast<size_t>(tok)]) continue;
+      if (style != "auto" && type_of(tok) != style) continue;
+      if (b + unit_beats[static_cast<size_t>(tok)] > n_beats) continue;
+      cand.push_back({static_cast<double>(logp.data()[tok]), tok});
+    }
+    if (cand.empty()) break;  // nothing fits the remaining beats: the dance ends
+    std::sort(cand.begin(), cand.end(), [](auto& x, auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+    int pick = cand[0].second;
+    if (opt.temperature > 0 && opt.top_k > 1) {
+      const size_t k = std::min(cand.size(), static_cast<size_t>(opt.top_k));
+      std::vector<double> w(k);
+      for (size_t i = 0; i < k; ++i) w[i] = std::exp((cand[i].first - cand[0].first) / opt.temperature);
+      const double total = std::accumulate(w.begin(), w.end(), 0.0);
+      double u = gen.uniform() * total;
+      for (size_t i = 0; i < k; ++i) {
+        if (u < w[i] || i + 1 == k) {
+          pick = cand[i].second;
+          break;
+        }
+        u -= w[i];
+      }
+    }
+    if (style == "auto") style = type_of(pick);
+    GeneratedUnit g;
+    g.tag = vocab.tags[static_cast<size_t>(pick)];
+    g.token = pick;
+    g.first_beat = b;
+    g.beats = unit_beats[static_cast<size_t>(pick)];
+    out.push_back(g);
+    b += g.beats;
+    prev = pick;
+  }
+  return out;
+}
+
+}  // namespace choreo::app

@@ -1,0 +1,84 @@
+// Stage 1 of ChoreoNet: music → a sequence of choreographic action units (CAUs).
+//
+// Training (teacher forcing): each expert dance is a sequence of units u_1..u_n on a beat grid.
+// Unit i starts at beat B_i = Σ_{j<i} beats_j, i.e. at time t_i = start + B_i · period. Step i of
+// a training sequence sees the 10 s music window centred on t_i and the previous unit u_{i−1} (SOD
+// first) and is asked for u_i; one more step at the dance's end is asked for EOD.
+// Generation: the same model walks over the *tracked* beats of a new song: at beat b it encodes the
+// window centred on beat b, picks the next unit from the allowed ones, and jumps b += beats(unit).
+//
+// Dims: C = 14 feature channels at 100 fps, W = 1000 window frames (10 s), T steps, B sequences.
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "apps/choreography.h"
+#include "core/rng.h"
+#include "core/tensor.h"
+#include "nn/cau_predictor.h"
+
+namespace choreo::app {
+
+// A song's model input: [frames][14] at 100 fps, time-major (audio::SongFeatures::model_input()).
+struct MusicMatrix {
+  std::vector<float> x;  // [frames][14]
+  int frames = 0;
+  int channels = 14;
+};
+
+// Writes the [C][W] window centred on time `center_s` (zeros outside the song) into `out`.
+void music_window(const MusicMatrix& m, double center_s, int window, real* out);
+
+struct TrainingSequence {
+  std::string dance;                 // for reports
+  std::vector<double> centers_s;     // [T] window centres
+  std::vector<int> y_prev, target;   // [T] token ids
+  const MusicMatrix* music = nullptr;
+};
+
+// Cuts each dance into sequences of at most `length` steps (hop `length/2`), as described above.
+std::vector<TrainingSequence> make_sequences(const ExpertDance& d, const MusicMatrix& music, const Vocabulary& v,
+                                             int length);
+
+struct Stage1TrainOptions {
+  int epochs = 40;
+  int batch = 8;
+  double lr = 1e-3;  // RMSprop
+  double clip = 5.0;
+  std::uint64_t seed = 0;
+};
+
+struct Stage1Report {
+  double train_nll = 0, val_nll = 0, val_accuracy = 0, val_top5 = 0;
+  int train_sequences = 0, val_sequences = 0, steps = 0;
+};
+
+// Trains in place; progress (epoch, loss, rate, ETA) on stderr. Deterministic for a seed.
+Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSequence>& train,
+                          const std::vector<TrainingSequence>& val, const Stage1TrainOptions& opt);
+// Mean NLL, top-1 and top-5 accuracy of the teacher-forced predictions.
+void evaluate_stage1(nn::CAUPredictor& model, const std::vector<TrainingSequence>& seqs, double* nll, double* acc,
+                     double* top5);
+
+struct GeneratedUnit {
+  std::string tag;
+  int token = 0;
+  int first_beat = 0;  // index into the song's beats
+  int beats = 0;
+};
+
+struct GenerateOptions {
+  std::string style = "auto";   // C, R, T, W or auto (the first unit's dance type decides)
+  double temperature = 1.0;     // 0 = greedy
+  int top_k = 5;
+  std::uint64_t seed = 0;
+};
+
+// Walks the song's beats; `allowed[token]` says which CAUs stage 2 can dance (have motion);
+// `unit_beats[token]` is each CAU's length in beats.
+std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
+                                          const std::vector<double>& beats, const std::vector<bool>& allowed,
+                                          const std::vector<int>& unit_beats, const GenerateOptions& opt);
+
+}  // namespace choreo::app
