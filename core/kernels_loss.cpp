@@ -16,6 +16,9 @@ namespace {
 
 constexpr index_t kQuatChunk = 2048;  // fixed partial-sum chunk (not per thread)
 constexpr double kNormFloor = 1e-12;  // a zero-length pred is treated as this long
+// Below this |v| the relative rotation counts as the identity for the gradient: its direction v/|v|
+// would only be rounding noise (the angle is ~1e-12 rad), so the gradient through |v| is 0 there.
+constexpr double kTinyVec = 1e-12;
 
 inline void cross3(const double* x, const double* y, double* out) {
   out[0] = x[1] * y[2] - x[2] * y[1];
@@ -71,10 +74,10 @@ void geodesic_backward(real* dpred, real* dtarget, real scale, const real* pred,
     const double den = s * s + c * c;
     if (den <= 0) continue;
     // θ = 2 atan2(s, c): dθ/ds = 2c/den, dθ/dc = −2s/den; ds/dv = v/s (taken as 0 at s = 0, where θ
-    // has a kink like |x|), dc/dw = sign(w) (0 at w = 0).
+    // has a kink like |x|; also below kTinyVec), dc/dw = sign(w) (0 at w = 0).
     const double gw = scale * (-2.0 * s / den) * (w > 0 ? 1.0 : (w < 0 ? -1.0 : 0.0));
     double gv[3] = {0, 0, 0};
-    if (s > 0)
+    if (s > kTinyVec)
       for (int j = 0; j < 3; ++j) gv[j] = scale * (2.0 * c / den) * v[j] / s;
     const double tw = t[0], tv[3] = {t[1], t[2], t[3]};
     if (dpred) {

@@ -1,0 +1,193 @@
+// Fast kernels (core/kernels.h) against their plain reference loops, at realistic sizes, float build.
+#include <catch2/catch.hpp>
+
+#include "core/kernels.h"
+#include "tests/core/test_ops_util.h"
+
+using namespace choreo;
+using namespace choreo::test;
+namespace k = choreo::kernels;
+
+namespace {
+constexpr double kTol = 2e-5;  // float accumulation over a few hundred terms
+Generator& gen() {
+  static Generator g(7);
+  return g;
+}
+using Vec = std::vector<real>;
+Vec zeros(index_t n) { return Vec(static_cast<size_t>(n), real(0)); }
+// Gradient buffers start from random values: backward must ADD into them, not overwrite.
+Vec prefilled(index_t n) { return randn_vec(n, gen(), 0.1f); }
+}  // namespace
+
+TEST_CASE("kernels: gemm matches the reference for every transpose and across tiles", "[kernels]") {
+  const index_t M = 300, Nc = 2100, K = 37;  // more than one tile in both directions
+  Vec A = randn_vec(M * K, gen()), B = randn_vec(K * Nc, gen());
+  for (bool ta : {false, true})
+    for (bool tb : {false, true})
+      for (bool acc : {false, true}) {
+        Vec c0 = prefilled(M * Nc), c1 = c0;
+        k::gemm(ta, tb, M, Nc, K, A.data(), B.data(), c0.data(), acc);
+        k::gemm_ref(ta, tb, M, Nc, K, A.data(), B.data(), c1.data(), acc);
+        INFO("ta " << ta << " tb " << tb << " accumulate " << acc);
+        CHECK(rel_err(c0, c1) < kTol);
+      }
+}
+
+TEST_CASE("kernels: linear and matmul forward/backward match the reference", "[kernels]") {
+  const index_t M = 130, I = 70, O = 50;
+  Vec x = randn_vec(M * I, gen()), w = randn_vec(O * I, gen()), b = randn_vec(O, gen()), dy = randn_vec(M * O, gen());
+  Vec y0 = zeros(M * O), y1 = zeros(M * O);
+  k::linear_forward(y0.data(), x.data(), w.data(), b.data(), M, I, O);
+  k::linear_forward_ref(y1.data(), x.data(), w.data(), b.data(), M, I, O);
+  CHECK(rel_err(y0, y1) < kTol);
+  Vec dx0 = prefilled(M * I), dw0 = prefilled(O * I), db0 = prefilled(O);
+  Vec dx1 = dx0, dw1 = dw0, db1 = db0;
+  k::linear_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), M, I, O);
+  k::linear_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), M, I, O);
+  CHECK(rel_err(dx0, dx1) < kTol);
+  CHECK(rel_err(dw0, dw1) < kTol);
+  CHECK(rel_err(db0, db1) < kTol);
+
+  const index_t Bt = 3, Mm = 40, Km = 30, Nm = 50;
+  Vec a = randn_vec(Bt * Mm * Km, gen()), bb = randn_vec(Bt * Km * Nm, gen()), g = randn_vec(Bt * Mm * Nm, gen());
+  Vec o0 = zeros(Bt * Mm * Nm), o1 = o0;
+  k::matmul_forward(o0.data(), a.data(), bb.data(), Bt, Mm, Km, Nm);
+  k::matmul_forward_ref(o1.data(), a.data(), bb.data(), Bt, Mm, Km, Nm);
+  CHECK(rel_err(o0, o1) < kTol);
+  Vec da0 = prefilled(Bt * Mm * Km), db_0 = prefilled(Bt * Km * Nm), da1 = da0, db_1 = db_0;
+  k::matmul_backward(da0.data(), db_0.data(), g.data(), a.data(), bb.data(), Bt, Mm, Km, Nm);
+  k::matmul_backward_ref(da1.data(), db_1.data(), g.data(), a.data(), bb.data(), Bt, Mm, Km, Nm);
+  CHECK(rel_err(da0, da1) < kTol);
+  CHECK(rel_err(db_0, db_1) < kTol);
+}
+
+namespace {
+void check_conv2d(const k::ConvGeom& g, bool one_d) {
+  const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Co * g.Ci * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
+  Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
+  Vec y0 = zeros(ny), y1 = zeros(ny);
+  if (one_d) {
+    k::conv1d_forward(y0.data(), x.data(), w.data(), b.data(), g);
+    k::conv1d_forward_ref(y1.data(), x.data(), w.data(), b.data(), g);
+  } else {
+    k::conv2d_forward(y0.data(), x.data(), w.data(), b.data(), g);
+    k::conv2d_forward_ref(y1.data(), x.data(), w.data(), b.data(), g);
+  }
+  CHECK(rel_err(y0, y1) < kTol);
+  Vec dx0 = prefilled(nx), dw0 = prefilled(nw), db0 = prefilled(g.Co), dx1 = dx0, dw1 = dw0, db1 = db0;
+  if (one_d) {
+    k::conv1d_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
+    k::conv1d_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
+  } else {
+    k::conv2d_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
+    k::conv2d_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
+  }
+  CHECK(rel_err(dx0, dx1) < kTol);
+  CHECK(rel_err(dw0, dw1) < kTol);
+  CHECK(rel_err(db0, db1) < kTol);
+}
+}  // namespace
+
+TEST_CASE("kernels: conv2d 2x32x24x16 matches the reference (3x3 pad 1, stride 2, 1x1)", "[kernels]") {
+  SECTION("3x3 pad 1") { check_conv2d(k::conv2d_geom(2, 32, 24, 16, 32, 3, 3, 1, 1), false); }
+  SECTION("3x3 stride 2 pad 1") { check_conv2d(k::conv2d_geom(2, 32, 24, 16, 16, 3, 3, 2, 1), false); }
+  SECTION("1x1") { check_conv2d(k::conv2d_geom(2, 32, 24, 16, 8, 1, 1, 1, 0), false); }
+  SECTION("5x3 no pad, batch of 17 (more samples than weight-gradient groups)") {
+    check_conv2d(k::conv2d_geom(17, 3, 9, 7, 4, 5, 3, 1, 0), false);
+  }
+}
+
+TEST_CASE("kernels: conv1d 3x14x200 matches the reference (pad, stride, dilation)", "[kernels]") {
+  SECTION("k5 pad 2") { check_conv2d(k::conv1d_geom(3, 14, 200, 16, 5, 1, 2, 1), true); }
+  SECTION("k5 dilation 2 pad 4") { check_conv2d(k::conv1d_geom(3, 14, 200, 16, 5, 1, 4, 2), true); }
+  SECTION("k4 stride 2 pad 1") { check_conv2d(k::conv1d_geom(3, 14, 200, 16, 4, 2, 1, 1), true); }
+  SECTION("k1") { check_conv2d(k::conv1d_geom(3, 14, 200, 16, 1, 1, 0, 1), true); }
+}
+
+TEST_CASE("kernels: conv_transpose2d 2x32x12x8 matches the reference", "[kernels]") {
+  struct Case { index_t k; int s, p; };
+  for (Case c : {Case{2, 2, 0}, Case{3, 2, 1}, Case{4, 2, 1}, Case{3, 1, 1}}) {
+    const k::ConvGeom g = k::conv_transpose2d_geom(2, 32, 12, 8, 16, c.k, c.k, c.s, c.p);
+    INFO("kernel " << c.k << " stride " << c.s << " pad " << c.p);
+    const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Ci * g.Co * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
+    Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
+    Vec y0 = zeros(ny), y1 = zeros(ny);
+    k::conv_transpose2d_forward(y0.data(), x.data(), w.data(), b.data(), g);
+    k::conv_transpose2d_forward_ref(y1.data(), x.data(), w.data(), b.data(), g);
+    CHECK(rel_err(y0, y1) < kTol);
+    Vec dx0 = prefilled(nx), dw0 = prefilled(nw), db0 = prefilled(g.Co), dx1 = dx0, dw1 = dw0, db1 = db0;
+    k::conv_transpose2d_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
+    k::conv_transpose2d_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
+    CHECK(rel_err(dx0, dx1) < kTol);
+    CHECK(rel_err(dw0, dw1) < kTol);
+    CHECK(rel_err(db0, db1) < kTol);
+  }
+}
+
+TEST_CASE("kernels: max_pool2d matches the reference, including ties", "[kernels]") {
+  const index_t N = 2, C = 8, H = 24, W = 17;
+  Vec x = randn_vec(N * C * H * W, gen());
+  for (size_t i = 0; i < x.size(); i += 7) x[i] = 1.5f;  // plant ties: the first maximum must win
+  for (int kk : {2, 3})
+    for (int s : {kk, 2}) {
+      INFO("kernel " << kk << " stride " << s);
+      const index_t Ho = (H - kk) / s + 1, Wo = (W - kk) / s + 1;
+      Vec y0 = zeros(N * C * Ho * Wo), y1 = y0, dy = randn_vec(N * C * Ho * Wo, gen());
+      k::max_pool2d_forward(y0.data(), x.data(), N, C, H, W, kk, s);
+      k::max_pool2d_forward_ref(y1.data(), x.data(), N, C, H, W, kk, s);
+      CHECK(y0 == y1);
+      Vec dx0 = prefilled(N * C * H * W), dx1 = dx0;
+      k::max_pool2d_backward(dx0.data(), dy.data(), x.data(), N, C, H, W, kk, s);
+      k::max_pool2d_backward_ref(dx1.data(), dy.data(), x.data(), N, C, H, W, kk, s);
+      CHECK(rel_err(dx0, dx1) < kTol);
+    }
+}
+
+TEST_CASE("kernels: GRU forward and backward through time match the reference", "[kernels]") {
+  const index_t N = 4, T = 25, I = 30, Hd = 16, G = 3 * Hd;
+  Vec x = randn_vec(N * T * I, gen()), h0 = randn_vec(N * Hd, gen(), 0.5f);
+  Vec wih = randn_vec(G * I, gen(), 0.25f), whh = randn_vec(G * Hd, gen(), 0.25f);
+  Vec bih = randn_vec(G, gen(), 0.1f), bhh = randn_vec(G, gen(), 0.1f), dy = randn_vec(N * T * Hd, gen());
+  Vec y0 = zeros(N * T * Hd), y1 = y0, c0 = zeros(N * T * 4 * Hd), c1 = c0;
+  k::gru_forward(y0.data(), c0.data(), x.data(), h0.data(), wih.data(), whh.data(), bih.data(), bhh.data(), N, T, I, Hd);
+  k::gru_forward_ref(y1.data(), c1.data(), x.data(), h0.data(), wih.data(), whh.data(), bih.data(), bhh.data(), N, T, I,
+                     Hd);
+  CHECK(rel_err(y0, y1) < kTol);
+  CHECK(rel_err(c0, c1) < kTol);
+  Vec dx0 = prefilled(N * T * I), dh00 = prefilled(N * Hd), dwih0 = prefilled(G * I), dwhh0 = prefilled(G * Hd),
+      dbih0 = prefilled(G), dbhh0 = prefilled(G);
+  Vec dx1 = dx0, dh01 = dh00, dwih1 = dwih0, dwhh1 = dwhh0, dbih1 = dbih0, dbhh1 = dbhh0;
+  k::gru_backward(dx0.data(), dh00.data(), dwih0.data(), dwhh0.data(), dbih0.data(), dbhh0.data(), dy.data(), y0.data(),
+                  c0.data(), x.data(), h0.data(), wih.data(), whh.data(), N, T, I, Hd);
+  k::gru_backward_ref(dx1.data(), dh01.data(), dwih1.data(), dwhh1.data(), dbih1.data(), dbhh1.data(), dy.data(),
+                      y1.data(), c1.data(), x.data(), h0.data(), wih.data(), whh.data(), N, T, I, Hd);
+  CHECK(rel_err(dx0, dx1) < 1e-4);
+  CHECK(rel_err(dh00, dh01) < 1e-4);
+  CHECK(rel_err(dwih0, dwih1) < 1e-4);
+  CHECK(rel_err(dwhh0, dwhh1) < 1e-4);
+  CHECK(rel_err(dbih0, dbih1) < 1e-4);
+  CHECK(rel_err(dbhh0, dbhh1) < 1e-4);
+}
+
+TEST_CASE("kernels: geodesic forward and backward match the reference", "[kernels]") {
+  const index_t Q = 5000;
+  Vec p = randn_vec(4 * Q, gen()), t = randn_vec(4 * Q, gen());
+  for (index_t q = 0; q < Q; ++q) {  // unit targets; a few predictions equal to their target (angle 0)
+    real n = 0;
+    for (int j = 0; j < 4; ++j) n += t[4 * q + j] * t[4 * q + j];
+    for (int j = 0; j < 4; ++j) t[4 * q + j] /= std::sqrt(n);
+    if (q % 97 == 0)
+      for (int j = 0; j < 4; ++j) p[4 * q + j] = -2 * t[4 * q + j];
+  }
+  Vec a0 = zeros(Q), a1 = zeros(Q);
+  const double s0 = k::geodesic_forward(a0.data(), p.data(), t.data(), Q);
+  const double s1 = k::geodesic_forward_ref(a1.data(), p.data(), t.data(), Q);
+  CHECK(rel_err(a0, a1) < 1e-5);
+  CHECK(s0 == Approx(s1).epsilon(1e-6));
+  Vec dp0 = prefilled(4 * Q), dt0 = prefilled(4 * Q), dp1 = dp0, dt1 = dt0;
+  k::geodesic_backward(dp0.data(), dt0.data(), 0.5f, p.data(), t.data(), Q);
+  k::geodesic_backward_ref(dp1.data(), dt1.data(), 0.5f, p.data(), t.data(), Q);
+  CHECK(rel_err(dp0, dp1) < 1e-5);
+  CHECK(rel_err(dt0, dt1) < 1e-5);
+}
