@@ -1,0 +1,202 @@
+// Marker extraction and gap filling: see markers.h.
+#include "motion/markers.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace choreo::motion {
+
+const std::vector<std::string>& marker_names() {
+  static const std::vector<std::string> n = {
+      "LFHD", "RFHD", "LBHD", "RBHD", "C7",   "T10",  "CLAV", "STRN", "RBAC", "LSHO", "LUPA",
+      "LELB", "LFRM", "LWRA", "LWRB", "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB",
+      "RFIN", "LFWT", "RFWT", "LBWT", "RBWT", "LTHI", "LKNE", "LSHN", "LANK", "LHEE", "LTOE",
+      "LMT5", "RTHI", "RKNE", "RSHN", "RANK", "RHEE", "RTOE", "RMT5"};
+  return n;
+}
+
+namespace {
+
+std::string strip_prefix(const std::string& label) {
+  auto colon = label.rfind(':');
+  return colon == std::string::npos ? label : label.substr(colon + 1);
+}
+
+// Markers that move (nearly) rigidly together: used to rebuild a marker across a long gap.
+const std::vector<std::vector<int>>& clusters() {
+  static const std::vector<std::vector<int>> c = {
+      {LFHD, RFHD, LBHD, RBHD},           {C7, T10, CLAV, STRN, RBAC},
+      {LFWT, RFWT, LBWT, RBWT},           {LSHO, LUPA, LELB},
+      {RSHO, RUPA, RELB},                 {LELB, LFRM, LWRA, LWRB},
+      {RELB, RFRM, RWRA, RWRB},           {LWRA, LWRB, LFIN},
+      {RWRA, RWRB, RFIN},                 {LTHI, LKNE, LFWT, LBWT},
+      {RTHI, RKNE, RFWT, RBWT},           {LKNE, LSHN, LANK},
+      {RKNE, RSHN, RANK},                 {LANK, LHEE, LTOE, LMT5},
+      {RANK, RHEE, RTOE, RMT5}};
+  return c;
+}
+
+// Best rigid transform (Kabsch) taking points a[i] onto b[i].
+bool rigid_fit(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, Eigen::Matrix3d& R, Eigen::Vector3d& t) {
+  const size_t n = a.size();
+  if (n < 3) return false;
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < n; ++i) { ca += a[i]; cb += b[i]; }
+  ca /= static_cast<double>(n); cb /= static_cast<double>(n);
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < n; ++i) H += (a[i] - ca) * (b[i] - cb).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  if (svd.singularValues()(1) < 1e-6 * std::max(1.0, svd.singularValues()(0))) return false;  // collinear
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
+  R = svd.matrixV() * D * svd.matrixU().transpose();
+  t = cb - R * ca;
+  return true;
+}
+
+}  // namespace
+
+MarkerData extract_markers(const C3dFile& c3d) {
+  const auto& names = marker_names();
+  std::vector<int> column(kMarkerCount, -1);
+  for (int p = 0; p < c3d.point_count(); ++p) {
+    const std::string n = strip_prefix(c3d.labels[static_cast<size_t>(p)]);
+    for (int m = 0; m < kMarkerCount; ++m)
+      if (n == names[static_cast<size_t>(m)] && column[static_cast<size_t>(m)] < 0) column[static_cast<size_t>(m)] = p;
+  }
+  std::string missing;
+  for (int m = 0; m < kMarkerCount; ++m)
+    if (column[static_cast<size_t>(m)] < 0) missing += (missing.empty() ? "" : ", ") + names[static_cast<size_t>(m)];
+  if (!missing.empty()) throw std::runtime_error(c3d.path + ": missing required markers: " + missing);
+  if (c3d.frames == 0) throw std::runtime_error(c3d.path + ": the capture has no frames");
+
+  MarkerData d;
+  d.frames = c3d.frames;
+  d.rate_hz = c3d.rate_hz;
+  d.pos.assign(static_cast<size_t>(d.frames) * kMarkerCount, Eigen::Vector3d::Zero());
+  d.seen.assign(d.pos.size(), 0);
+  for (int f = 0; f < d.frames; ++f)
+    for (int m = 0; m < kMarkerCount; ++m) {
+      const int p = column[static_cast<size_t>(m)];
+      if (!c3d.seen(f, p)) continue;
+      const Eigen::Vector3d v = c3d.at(f, p).cast<double>();
+      if (v.x() == 0 && v.y() == 0 && v.z() == 0) continue;
+      d.at(f, m) = v;
+      d.seen[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] = 1;
+    }
+  for (int m = 0; m < kMarkerCount; ++m) {
+    bool any = false;
+    for (int f = 0; f < d.frames && !any; ++f) any = d.was_seen(f, m);
+    if (!any) throw std::runtime_error(c3d.path + ": marker " + names[static_cast<size_t>(m)] + " is missing in every frame");
+  }
+  return d;
+}
+
+int reject_spikes(MarkerData& d, const GapFillOptions& opt) {
+  // A sample further than spike_mm from the per-axis running median (window 2h+1) of its marker's
+  // measured samples is a labelling glitch (a swap or a ghost marker), not motion: mark it unseen.
+  const int F = d.frames, h = opt.spike_half_window;
+  int rejected = 0;
+  std::vector<double> w[3];
+  std::vector<unsigned char> bad(d.seen.size(), 0);
+  for (int m = 0; m < kMarkerCount; ++m)
+    for (int f = 0; f < F; ++f) {
+      if (!d.was_seen(f, m)) continue;
+      for (auto& v : w) v.clear();
+      for (int k = std::max(0, f - h); k <= std::min(F - 1, f + h); ++k)
+        if (d.was_seen(k, m))
+          for (int a = 0; a < 3; ++a) w[a].push_back(d.at(k, m)[a]);
+      Eigen::Vector3d med;
+      for (int a = 0; a < 3; ++a) {
+        std::nth_element(w[a].begin(), w[a].begin() + static_cast<long>(w[a].size() / 2), w[a].end());
+        med[a] = w[a][w[a].size() / 2];
+      }
+      if ((d.at(f, m) - med).norm() > opt.spike_mm) bad[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] = 1;
+    }
+  for (size_t i = 0; i < bad.size(); ++i)
+    if (bad[i]) { d.seen[i] = 0; ++rejected; }
+  return rejected;
+}
+
+std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
+  std::vector<GapReport> reports;
+  const int F = d.frames;
+  // Pass 1: long gaps from rigid clusters (using only measured neighbours), so that pass 2 can
+  // interpolate whatever is left.
+  std::vector<unsigned char> filled = d.seen;
+  auto ok = [&](int f, int m) { return filled[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] != 0; };
+  for (int m = 0; m < kMarkerCount; ++m) {
+    int f = 0;
+    while (f < F) {
+      if (d.was_seen(f, m)) { ++f; continue; }
+      int g0 = f;
+      while (f < F && !d.was_seen(f, m)) ++f;
+      const int g1 = f - 1;
+      const bool bounded = g0 > 0 && f < F;
+      const bool is_long = (g1 - g0 + 1) > opt.max_short_gap || !bounded;
+      if (!is_long) continue;
+      GapReport rep{marker_names()[static_cast<size_t>(m)], g0, g1, "linear"};
+      if (!bounded) rep.filled_by = "hold";
+      bool all_cluster = true;
+      for (int k = g0; k <= g1; ++k) {
+        bool done = false;
+        for (const auto& cl : clusters()) {
+          if (std::find(cl.begin(), cl.end(), m) == cl.end()) continue;
+          // Reference frame: the nearest frame where the marker and >= 3 cluster mates were seen.
+          std::vector<int> mates;
+          for (int o : cl) if (o != m && d.was_seen(k, o)) mates.push_back(o);
+          if (mates.size() < 3) continue;
+          int ref = -1;
+          for (int dist = 1; dist < F && ref < 0; ++dist)
+            for (int r : {k - dist, k + dist}) {
+              if (r < 0 || r >= F || ref >= 0 || !d.was_seen(r, m)) continue;
+              bool all = true;
+              for (int o : mates) all = all && d.was_seen(r, o);
+              if (all) ref = r;
+            }
+          if (ref < 0) continue;
+          std::vector<Eigen::Vector3d> a, b;
+          for (int o : mates) { a.push_back(d.at(ref, o)); b.push_back(d.at(k, o)); }
+          Eigen::Matrix3d R; Eigen::Vector3d t;
+          if (!rigid_fit(a, b, R, t)) continue;
+          d.at(k, m) = R * d.at(ref, m) + t;
+          filled[static_cast<size_t>(k) * kMarkerCount + static_cast<size_t>(m)] = 1;
+          done = true;
+          break;
+        }
+        all_cluster = all_cluster && done;
+      }
+      if (all_cluster) rep.filled_by = "rigid cluster";
+      reports.push_back(rep);
+    }
+  }
+  // Pass 2: remaining holes: short ones by cubic Hermite (Catmull-Rom tangents) between the bounding frames,
+  // holding the nearest value at the ends of the capture.
+  for (int m = 0; m < kMarkerCount; ++m) {
+    int f = 0;
+    while (f < F) {
+      if (ok(f, m)) { ++f; continue; }
+      const int g0 = f;
+      while (f < F && !ok(f, m)) ++f;
+      const int a = g0 - 1, b = f;  // bounding valid frames (may be out of range)
+      for (int k = g0; k < b; ++k) {
+        if (a < 0) { d.at(k, m) = d.at(b, m); continue; }
+        if (b >= F) { d.at(k, m) = d.at(a, m); continue; }
+        const double span = b - a, s = (k - a) / span;
+        const Eigen::Vector3d p0 = d.at(a, m), p1 = d.at(b, m);
+        if (b - a - 1 > opt.max_short_gap) { d.at(k, m) = (1 - s) * p0 + s * p1; continue; }  // long: linear
+        // Tangents (per unit s) from the one-frame velocity on each side when available.
+        Eigen::Vector3d v0 = (a > 0 && ok(a - 1, m)) ? Eigen::Vector3d((p0 - d.at(a - 1, m)) * span) : Eigen::Vector3d(p1 - p0);
+        Eigen::Vector3d v1 = (b + 1 < F && ok(b + 1, m)) ? Eigen::Vector3d((d.at(b + 1, m) - p1) * span) : Eigen::Vector3d(p1 - p0);
+        const double s2 = s * s, s3 = s2 * s;
+        d.at(k, m) = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * v1;
+      }
+    }
+  }
+  for (auto& v : filled) v = 1;
+  return reports;
+}
+
+}  // namespace choreo::motion
