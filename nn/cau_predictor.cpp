@@ -1,0 +1,137 @@
+// CAUPredictor: construction in the reference's registration order (so init draws and state-dict
+// order match), the teacher-forced forward and the single-step decoder.
+#include "nn/cau_predictor.h"
+
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace choreo::nn {
+
+namespace {
+void need(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("CAUPredictorOptions: " + what);
+}
+}  // namespace
+
+int CAUPredictorOptions::enc_out_length() const {
+  int L = window;
+  for (size_t i = 0; i < enc_channels.size(); ++i) L = (L + 2 * (kernel / 2) - kernel) / stride + 1;
+  return L;
+}
+
+void CAUPredictorOptions::validate() const {
+  need(in_channels > 0 && in_channels <= 4096, "in_channels must be in [1, 4096]");
+  need(window > 0 && window <= 1000000, "window must be in [1, 1e6]");
+  need(!enc_channels.empty() && enc_channels.size() <= 32, "enc_channels needs 1..32 layers");
+  for (int c : enc_channels) need(c > 0 && c <= 4096, "enc_channels entries must be in [1, 4096]");
+  need(kernel > 0 && kernel % 2 == 1 && kernel <= 63, "kernel must be odd, in [1, 63]");
+  need(stride > 0 && stride <= 16, "stride must be in [1, 16]");
+  need(m_dim > 0 && emb_dim > 0 && hidden > 0, "m_dim, emb_dim and hidden must be positive");
+  need(vocab >= 4, "vocab must hold at least one CAU plus SOD, EOD, NIL");
+  need(enc_out_length() > 0, "window too short for the encoder");
+}
+
+std::string CAUPredictorOptions::to_json() const {
+  nlohmann::json j{{"in_channels", in_channels}, {"window", window}, {"enc_channels", enc_channels},
+                   {"kernel", kernel},           {"stride", stride}, {"m_dim", m_dim},
+                   {"emb_dim", emb_dim},         {"hidden", hidden}, {"vocab", vocab}};
+  return j.dump();
+}
+
+CAUPredictorOptions CAUPredictorOptions::from_json(const std::string& s) {
+  CAUPredictorOptions o;
+  try {
+    nlohmann::json j = nlohmann::json::parse(s);
+    o.in_channels = j.at("in_channels");
+    o.window = j.at("window");
+    o.enc_channels = j.at("enc_channels").get<std::vector<int>>();
+    o.kernel = j.at("kernel");
+    o.stride = j.at("stride");
+    o.m_dim = j.at("m_dim");
+    o.emb_dim = j.at("emb_dim");
+    o.hidden = j.at("hidden");
+    o.vocab = j.at("vocab");
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("CAUPredictorOptions: bad config JSON (") + e.what() + ")");
+  }
+  o.validate();
+  return o;
+}
+
+MusicEncoder::MusicEncoder(const CAUPredictorOptions& o, Generator& gen) : Module("MusicEncoder") {
+  convs = register_module("convs", std::make_shared<Sequential>());
+  int cin = o.in_channels;
+  for (int c : o.enc_channels) {
+    convs->push_back(std::make_shared<Conv1d>(Conv1dOptions(cin, c, o.kernel).stride(o.stride).padding(o.kernel / 2), gen));
+    convs->push_back(std::make_shared<ReLU>());
+    cin = c;
+  }
+  flat_dim = static_cast<index_t>(cin) * o.enc_out_length();
+  mlp = register_module("mlp", std::make_shared<Sequential>(std::initializer_list<std::shared_ptr<Module>>{
+                                   std::make_shared<Linear>(LinearOptions(flat_dim, o.m_dim), gen), std::make_shared<ReLU>()}));
+}
+
+Tensor MusicEncoder::forward(const Tensor& x) {
+  Tensor h = convs->forward(x);               // [N, C_last, L_out]
+  h = reshape(h, {h.size(0), flat_dim});      // flatten(1)
+  return mlp->forward(h);                     // [N, M]
+}
+
+CAUPredictor::CAUPredictor(CAUPredictorOptions o, Generator& gen) : Module("CAUPredictor"), options(std::move(o)) {
+  options.validate();
+  const auto& op = options;
+  enc = register_module("enc", std::make_shared<MusicEncoder>(op, gen));
+  emb = register_module("emb", std::make_shared<Embedding>(EmbeddingOptions(op.vocab, op.emb_dim), gen));
+  const int F = op.m_dim + op.emb_dim;
+  fuse = register_module("fuse", std::make_shared<Sequential>(std::initializer_list<std::shared_ptr<Module>>{
+                                     std::make_shared<Linear>(LinearOptions(F, F), gen), std::make_shared<ReLU>()}));
+  gru = register_module("gru", std::make_shared<GRU>(GRUOptions(F, op.hidden), gen));
+  out = register_module("out", std::make_shared<Linear>(LinearOptions(op.hidden, op.vocab), gen));
+}
+
+Tensor CAUPredictor::encode(const Tensor& windows) {
+  if (windows.dim() != 3 || windows.size(1) != options.in_channels || windows.size(2) != options.window)
+    throw std::invalid_argument("CAUPredictor::encode: windows must be [N, " + std::to_string(options.in_channels) + ", " +
+                                std::to_string(options.window) + "], got " + windows.shape().str());
+  return enc->forward(windows);
+}
+
+Tensor CAUPredictor::fuse_inputs(const Tensor& m, const std::vector<int>& y_prev, index_t B, index_t T) {
+  for (int y : y_prev)
+    if (y < 0 || y >= options.vocab)
+      throw std::invalid_argument("CAUPredictor: token id " + std::to_string(y) + " outside [0, " +
+                                  std::to_string(options.vocab) + ")");
+  Tensor e = emb->forward(y_prev, {B, T});              // [B, T, E]
+  return fuse->forward(concat({m, e}, 2));              // [B, T, M+E]
+}
+
+Tensor CAUPredictor::forward(const Tensor& windows, const std::vector<int>& y_prev) {
+  if (windows.dim() != 4 || windows.size(2) != options.in_channels || windows.size(3) != options.window)
+    throw std::invalid_argument("CAUPredictor: windows must be [B, T, " + std::to_string(options.in_channels) + ", " +
+                                std::to_string(options.window) + "], got " + windows.shape().str());
+  const index_t B = windows.size(0), T = windows.size(1);
+  if (static_cast<index_t>(y_prev.size()) != B * T)
+    throw std::invalid_argument("CAUPredictor: " + std::to_string(y_prev.size()) + " previous tokens for " +
+                                std::to_string(B) + "×" + std::to_string(T) + " steps");
+  Tensor m = enc->forward(reshape(windows, {B * T, options.in_channels, options.window}));  // [B·T, M]
+  Tensor z = fuse_inputs(reshape(m, {B, T, options.m_dim}), y_prev, B, T);                 // [B, T, F]
+  Tensor h = gru->forward(z, Tensor()).first;                                              // [B, T, H]
+  return log_softmax(out->forward(h), -1);                                                 // [B, T, V]
+}
+
+std::pair<Tensor, Tensor> CAUPredictor::step(const Tensor& m_t, const std::vector<int>& y_prev, const Tensor& h) {
+  if (m_t.dim() != 2 || m_t.size(1) != options.m_dim)
+    throw std::invalid_argument("CAUPredictor::step: m_t must be [B, " + std::to_string(options.m_dim) + "], got " +
+                                m_t.shape().str());
+  const index_t B = m_t.size(0);
+  if (static_cast<index_t>(y_prev.size()) != B)
+    throw std::invalid_argument("CAUPredictor::step: " + std::to_string(y_prev.size()) + " previous tokens for batch " +
+                                std::to_string(B));
+  Tensor z = fuse_inputs(reshape(m_t, {B, 1, options.m_dim}), y_prev, B, 1);  // [B, 1, F]
+  auto [o, hn] = gru->forward(z, h);                                          // [B, 1, H], [1, B, H]
+  Tensor logp = log_softmax(out->forward(reshape(o, {B, options.hidden})), -1);
+  return {logp, hn};
+}
+
+}  // namespace choreo::nn
