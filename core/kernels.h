@@ -27,6 +27,9 @@ namespace choreo::kernels {
 // Parallel over fixed output tiles (kGemmTileM x kGemmTileN) when not already inside a parallel region.
 constexpr index_t kGemmTileM = 256, kGemmTileN = 2048;
 void gemm(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, const real* B, real* C, bool accumulate);
+// The same with explicit row pitches (lda, ldb, ldc) for sub-matrices, e.g. a column block of C.
+void gemm_ld(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, index_t lda, const real* B,
+             index_t ldb, real* C, index_t ldc, bool accumulate);
 void gemm_ref(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, const real* B, real* C,
               bool accumulate);
 

@@ -80,55 +80,85 @@ inline void valid_range(index_t O, index_t n, int s, int p, index_t k, int d, in
   if (lo > hi) lo = hi;
 }
 
-// col [C·KH·KW, OH·OW] = patches of img [C, H, W]
-void im2col(const real* img, real* col, const Patch& p) {
-  const index_t P = p.OH * p.OW;
+// Output positions are processed in chunks of kChunkFloats / (C·KH·KW) (a multiple of 32, at least
+// 64), so the columns of a whole large sample (21 MB for 32×192×96 with 3×3) never exist at once and
+// the scratch stays small. Chunks much smaller than this measured slower (GEMM packing overhead).
+// The chunk size depends only on the problem, so the GEMM sizes never depend on the thread count.
+constexpr index_t kChunkFloats = index_t(1024) * 1024;
+index_t chunk_positions(const Patch& p) {
+  const index_t ck = std::max<index_t>(1, p.C * p.KH * p.KW);
+  const index_t cp = std::max<index_t>(64, kChunkFloats / ck / 32 * 32);
+  return std::max<index_t>(1, std::min(cp, p.OH * p.OW));
+}
+
+// Calls seg(oh, a, b, base) for each output row oh meeting positions [p0, p1): the row's columns
+// ow in [a, b) sit at column index base + ow of a chunk starting at p0.
+template <class F>
+inline void for_rows(const Patch& p, index_t p0, index_t p1, F&& seg) {
+  for (index_t oh = p0 / p.OW; oh * p.OW < p1; ++oh) {
+    const index_t a = std::max(p0, oh * p.OW) - oh * p.OW, b = std::min(p1, (oh + 1) * p.OW) - oh * p.OW;
+    seg(oh, a, b, oh * p.OW - p0);
+  }
+}
+
+// col [C·KH·KW, p1 − p0] = the patches of img [C, H, W] at output positions [p0, p1)
+void im2col(const real* img, real* col, const Patch& p, index_t p0, index_t p1) {
+  const index_t cp = p1 - p0;
   for (index_t c = 0; c < p.C; ++c)
     for (index_t kh = 0; kh < p.KH; ++kh)
       for (index_t kw = 0; kw < p.KW; ++kw) {
-        real* row = col + ((c * p.KH + kh) * p.KW + kw) * P;
+        real* row = col + ((c * p.KH + kh) * p.KW + kw) * cp;
         index_t w_lo, w_hi;
         valid_range(p.OW, p.W, p.sw, p.pw, kw, p.dw, w_lo, w_hi);
-        for (index_t oh = 0; oh < p.OH; ++oh) {
-          real* r = row + oh * p.OW;
+        const index_t off = kw * p.dw - p.pw;  // tap (oh, ow) reads column ow·sw + off of input row ih
+        for_rows(p, p0, p1, [&](index_t oh, index_t a, index_t b, index_t base) {
+          real* r = row + base + a;  // r[ow − a] is column ow
           const index_t ih = oh * p.sh - p.ph + kh * p.dh;
           if (ih < 0 || ih >= p.H) {
-            std::fill(r, r + p.OW, real(0));
-            continue;
+            std::fill(r, r + (b - a), real(0));
+            return;
           }
-          const real* src = img + (c * p.H + ih) * p.W;  // tap (oh, ow) is src[ow·sw + off]
-          const index_t off = kw * p.dw - p.pw;
-          std::fill(r, r + w_lo, real(0));
+          const real* src = img + (c * p.H + ih) * p.W;
+          const index_t lo = std::min(std::max(w_lo, a), b), hi = std::max(std::min(w_hi, b), lo);
+          std::fill(r, r + (lo - a), real(0));
           if (p.sw == 1) {
-            if (w_hi > w_lo) std::memcpy(r + w_lo, src + w_lo + off, static_cast<size_t>(w_hi - w_lo) * sizeof(real));
+            if (hi > lo) std::memcpy(r + (lo - a), src + lo + off, static_cast<size_t>(hi - lo) * sizeof(real));
           } else {
-            for (index_t ow = w_lo; ow < w_hi; ++ow) r[ow] = src[ow * p.sw + off];
+            for (index_t ow = lo; ow < hi; ++ow) r[ow - a] = src[ow * p.sw + off];
           }
-          std::fill(r + w_hi, r + p.OW, real(0));
-        }
+          std::fill(r + (hi - a), r + (b - a), real(0));
+        });
       }
 }
 
-// img [C, H, W] += the columns col [C·KH·KW, OH·OW] scattered back (the adjoint of im2col). Serial
+// img [C, H, W] += the columns col [C·KH·KW, p1 − p0] scattered back (the adjoint of im2col). Serial
 // within the image, rows in a fixed order.
-void col2im_add(const real* col, real* img, const Patch& p) {
-  const index_t P = p.OH * p.OW;
+void col2im_add(const real* col, real* img, const Patch& p, index_t p0, index_t p1) {
+  const index_t cp = p1 - p0;
   for (index_t c = 0; c < p.C; ++c)
     for (index_t kh = 0; kh < p.KH; ++kh)
       for (index_t kw = 0; kw < p.KW; ++kw) {
-        const real* row = col + ((c * p.KH + kh) * p.KW + kw) * P;
+        const real* row = col + ((c * p.KH + kh) * p.KW + kw) * cp;
         index_t w_lo, w_hi;
         valid_range(p.OW, p.W, p.sw, p.pw, kw, p.dw, w_lo, w_hi);
-        for (index_t oh = 0; oh < p.OH; ++oh) {
+        const index_t off = kw * p.dw - p.pw;
+        for_rows(p, p0, p1, [&](index_t oh, index_t a, index_t b, index_t base) {
           const index_t ih = oh * p.sh - p.ph + kh * p.dh;
-          if (ih < 0 || ih >= p.H) continue;
-          const real* r = row + oh * p.OW;
+          if (ih < 0 || ih >= p.H) return;
+          const real* r = row + base + a;
           real* dst = img + (c * p.H + ih) * p.W;
-          const index_t off = kw * p.dw - p.pw;
-          for (index_t ow = w_lo; ow < w_hi; ++ow) dst[ow * p.sw + off] += r[ow];
-        }
+          const index_t lo = std::min(std::max(w_lo, a), b), hi = std::max(std::min(w_hi, b), lo);
+          for (index_t ow = lo; ow < hi; ++ow) dst[ow * p.sw + off] += r[ow - a];
+        });
       }
 }
+
+// Per-thread scratch that only grows (no allocation in the steady state).
+real* scratch(Buffer& b, index_t n) {
+  if (b.size() < n) b = Buffer(n);
+  return b.data();
+}
+thread_local Buffer tl_col, tl_dcol;
 
 // dbias[co] += Σ_n Σ_p dout[n, co, p], dout [N, Co, P]: split by channel, samples in order.
 void bias_grad(real* dbias, const real* dout, index_t N, index_t Co, index_t P) {
@@ -173,18 +203,26 @@ inline void group_range(index_t N, index_t G, index_t gi, index_t& begin, index_
 void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
   const Patch pt = conv_patch(g);
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W;
-  const bool ident = pt.identity();
-  CHOREO_OMP_FOR_IF(g.N > 1)
-  for (index_t n = 0; n < g.N; ++n) {
-    Buffer col(ident ? 0 : CK * P);  // scratch from the caching allocator
-    const real* c = inp + n * g.Ci * HW;
-    if (!ident) {
-      im2col(c, col.data(), pt);
-      c = col.data();
+  if (pt.identity()) {  // 1×1: out[n] = weight · inp[n] directly
+    CHOREO_OMP_FOR_IF(g.N > 1)
+    for (index_t n = 0; n < g.N; ++n) {
+      gemm(false, false, g.Co, P, CK, weight, inp + n * g.Ci * HW, out + n * g.Co * P, false);
+      if (bias) add_bias(out + n * g.Co * P, bias, g.Co, P);
     }
-    real* o = out + n * g.Co * P;
-    gemm(false, false, g.Co, P, CK, weight, c, o, false);  // o [Co, P] = weight [Co, CK] · col [CK, P]
-    if (bias) add_bias(o, bias, g.Co, P);
+    return;
+  }
+  // One work item per (sample, chunk of output positions): each writes its own block of out.
+  const index_t cp = chunk_positions(pt), chunks = (P + cp - 1) / cp;
+  CHOREO_OMP_FOR_IF(g.N * chunks > 1)
+  for (index_t item = 0; item < g.N * chunks; ++item) {
+    const index_t n = item / chunks, p0 = (item % chunks) * cp, p1 = std::min(P, p0 + cp);
+    real* col = scratch(tl_col, CK * cp);  // [CK, p1 − p0]
+    im2col(inp + n * g.Ci * HW, col, pt, p0, p1);
+    real* o = out + n * g.Co * P + p0;  // [Co, p1 − p0] with row pitch P
+    gemm_ld(false, false, g.Co, p1 - p0, CK, weight, CK, col, p1 - p0, o, P, false);
+    if (bias)
+      for (index_t co = 0; co < g.Co; ++co)
+        for (index_t i = 0; i < p1 - p0; ++i) o[co * P + i] += bias[co];
   }
 }
 
@@ -193,35 +231,41 @@ void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, c
   const Patch pt = conv_patch(g);
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W, WL = g.Co * CK;
   const bool ident = pt.identity();
+  const index_t cp = ident ? P : chunk_positions(pt), chunks = (P + cp - 1) / cp;
   const index_t G = std::min(g.N, kGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Co, CK] per-group weight gradients
   if (dinp || dweight) {
     CHOREO_OMP_FOR_IF(G > 1)
     for (index_t gi = 0; gi < G; ++gi) {
-      Buffer col(ident || !dweight ? 0 : CK * P), dcol(ident || !dinp ? 0 : CK * P);
       index_t n0, n1;
       group_range(g.N, G, gi, n0, n1);
-      for (index_t n = n0; n < n1; ++n) {
-        const real* d = dout + n * g.Co * P;  // [Co, P]
-        if (dweight) {
-          const real* c = inp + n * g.Ci * HW;
-          if (!ident) {
-            im2col(c, col.data(), pt);
-            c = col.data();
+      for (index_t n = n0; n < n1; ++n)
+        for (index_t c = 0; c < chunks; ++c) {
+          const index_t p0 = c * cp, p1 = std::min(P, p0 + cp), np = p1 - p0;
+          const real* d = dout + n * g.Co * P + p0;  // [Co, np] with row pitch P
+          const real* x = inp + n * g.Ci * HW;
+          real* dx = dinp ? dinp + n * g.Ci * HW : nullptr;
+          if (dweight) {
+            const real* col = x;
+            if (!ident) {
+              real* cb = scratch(tl_col, CK * cp);
+              im2col(x, cb, pt, p0, p1);
+              col = cb;
+            }
+            // partial[gi] (+)= d [Co, np] · colᵀ [np, CK], in (sample, chunk) order
+            gemm_ld(false, true, g.Co, CK, np, d, P, col, ident ? P : np, partial.data() + gi * WL, CK,
+                    n > n0 || c > 0);
           }
-          // partial[gi] (+)= d [Co, P] · colᵀ [P, CK]
-          gemm(false, true, g.Co, CK, P, d, c, partial.data() + gi * WL, n > n0);
-        }
-        if (dinp) {
-          real* di = dinp + n * g.Ci * HW;
-          if (ident) {
-            gemm(true, false, CK, P, g.Co, weight, d, di, true);  // di += weightᵀ · d
-          } else {
-            gemm(true, false, CK, P, g.Co, weight, d, dcol.data(), false);  // dcol = weightᵀ · d
-            col2im_add(dcol.data(), di, pt);
+          if (dx) {
+            if (ident) {
+              gemm_ld(true, false, CK, np, g.Co, weight, CK, d, P, dx, P, true);  // dx += weightᵀ · d
+            } else {
+              real* dcol = scratch(tl_dcol, CK * cp);
+              gemm_ld(true, false, CK, np, g.Co, weight, CK, d, P, dcol, np, false);  // dcol = weightᵀ · d
+              col2im_add(dcol, dx, pt, p0, p1);
+            }
           }
         }
-      }
     }
   }
   if (dweight) reduce_partials(dweight, partial.data(), G, WL);
@@ -240,17 +284,23 @@ void conv1d_backward(real* dinp, real* dweight, real* dbias, const real* dout, c
 
 // ---- conv_transpose2d ------------------------------------------------------------------------------
 
+// Here the columns index the *input* positions (H·W), chunked like conv2d's output positions; col2im
+// of different chunks of one sample can touch the same output pixel, so a sample is one work item.
 void conv_transpose2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
   const Patch pt = transposed_patch(g);
   const index_t CK = g.Co * g.KH * g.KW, HW = g.H * g.W, P = g.Ho * g.Wo;
+  const index_t cp = chunk_positions(pt), chunks = (HW + cp - 1) / cp;
   CHOREO_OMP_FOR_IF(g.N > 1)
   for (index_t n = 0; n < g.N; ++n) {
-    Buffer col(CK * HW);
-    // col [Co·KH·KW, H·W] = weightᵀ (weight stored [Ci, CK]) · inp[n] [Ci, H·W]
-    gemm(true, false, CK, HW, g.Ci, weight, inp + n * g.Ci * HW, col.data(), false);
     real* o = out + n * g.Co * P;
     std::fill(o, o + g.Co * P, real(0));
-    col2im_add(col.data(), o, pt);
+    for (index_t c = 0; c < chunks; ++c) {
+      const index_t p0 = c * cp, p1 = std::min(HW, p0 + cp);
+      real* col = scratch(tl_col, CK * cp);
+      // col [CK, p1 − p0] = weightᵀ (weight stored [Ci, CK]) · inp[n][:, p0:p1]
+      gemm_ld(true, false, CK, p1 - p0, g.Ci, weight, CK, inp + n * g.Ci * HW + p0, HW, col, p1 - p0, false);
+      col2im_add(col, o, pt, p0, p1);
+    }
     if (bias) add_bias(o, bias, g.Co, P);
   }
 }
@@ -259,21 +309,26 @@ void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const rea
                                const real* weight, const ConvGeom& g) {
   const Patch pt = transposed_patch(g);
   const index_t CK = g.Co * g.KH * g.KW, HW = g.H * g.W, P = g.Ho * g.Wo, WL = g.Ci * CK;
+  const index_t cp = chunk_positions(pt), chunks = (HW + cp - 1) / cp;
   const index_t G = std::min(g.N, kGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Ci, CK]
   if (dinp || dweight) {
     CHOREO_OMP_FOR_IF(G > 1)
     for (index_t gi = 0; gi < G; ++gi) {
-      Buffer dcol(CK * HW);
       index_t n0, n1;
       group_range(g.N, G, gi, n0, n1);
-      for (index_t n = n0; n < n1; ++n) {
-        im2col(dout + n * g.Co * P, dcol.data(), pt);  // dcol [CK, H·W]
-        // dinp[n] [Ci, HW] += weight [Ci, CK] · dcol [CK, HW]
-        if (dinp) gemm(false, false, g.Ci, HW, CK, weight, dcol.data(), dinp + n * g.Ci * HW, true);
-        // partial[gi] [Ci, CK] (+)= inp[n] [Ci, HW] · dcolᵀ [HW, CK]
-        if (dweight) gemm(false, true, g.Ci, CK, HW, inp + n * g.Ci * HW, dcol.data(), partial.data() + gi * WL, n > n0);
-      }
+      for (index_t n = n0; n < n1; ++n)
+        for (index_t c = 0; c < chunks; ++c) {
+          const index_t p0 = c * cp, p1 = std::min(HW, p0 + cp), np = p1 - p0;
+          real* dcol = scratch(tl_dcol, CK * cp);
+          im2col(dout + n * g.Co * P, dcol, pt, p0, p1);  // dcol [CK, np]
+          // dinp[n][:, p0:p1] [Ci, np] += weight [Ci, CK] · dcol [CK, np]
+          if (dinp) gemm_ld(false, false, g.Ci, np, CK, weight, CK, dcol, np, dinp + n * g.Ci * HW + p0, HW, true);
+          // partial[gi] [Ci, CK] (+)= inp[n][:, p0:p1] [Ci, np] · dcolᵀ [np, CK]
+          if (dweight)
+            gemm_ld(false, true, g.Ci, CK, np, inp + n * g.Ci * HW + p0, HW, dcol, np, partial.data() + gi * WL, CK,
+                    n > n0 || c > 0);
+        }
     }
   }
   if (dweight) reduce_partials(dweight, partial.data(), G, WL);

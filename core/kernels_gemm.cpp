@@ -17,24 +17,24 @@ using MMap = Eigen::Map<RowMat, Eigen::Unaligned, Eigen::OuterStride<>>;
 
 // One tile C[m0:m0+mm, n0:n0+nn]. The tile sizes depend only on (M, Nc), so the Eigen blocking — and
 // with it the summation order inside each element — never depends on the thread count.
-void gemm_tile(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, const real* B, real* C,
-               bool accumulate, index_t m0, index_t mm, index_t n0, index_t nn) {
-  MMap c(C + m0 * Nc + n0, mm, nn, Eigen::OuterStride<>(Nc));
+void gemm_tile(bool ta, bool tb, index_t K, const real* A, index_t lda, const real* B, index_t ldb, real* C,
+               index_t ldc, bool accumulate, index_t m0, index_t mm, index_t n0, index_t nn) {
+  MMap c(C + m0 * ldc + n0, mm, nn, Eigen::OuterStride<>(ldc));
   if (!accumulate) c.setZero();
   if (K == 0) return;
-  // A rows m0.. : [mm, K] with stride K, or (ta) stored [K, M] -> columns m0.. with stride M.
-  // B cols n0.. : [K, nn] with stride Nc, or (tb) stored [Nc, K] -> rows n0.. with stride K.
+  // A rows m0.. : [mm, K] (row pitch lda), or (ta) stored [K, M] -> columns m0.. (row pitch lda).
+  // B cols n0.. : [K, nn] (row pitch ldb), or (tb) stored [Nc, K] -> rows n0.. (row pitch ldb).
   if (!ta && !tb) {
-    c.noalias() += CMap(A + m0 * K, mm, K, Eigen::OuterStride<>(K)) * CMap(B + n0, K, nn, Eigen::OuterStride<>(Nc));
+    c.noalias() += CMap(A + m0 * lda, mm, K, Eigen::OuterStride<>(lda)) * CMap(B + n0, K, nn, Eigen::OuterStride<>(ldb));
   } else if (!ta && tb) {
-    c.noalias() += CMap(A + m0 * K, mm, K, Eigen::OuterStride<>(K)) *
-                   CMap(B + n0 * K, nn, K, Eigen::OuterStride<>(K)).transpose();
+    c.noalias() += CMap(A + m0 * lda, mm, K, Eigen::OuterStride<>(lda)) *
+                   CMap(B + n0 * ldb, nn, K, Eigen::OuterStride<>(ldb)).transpose();
   } else if (ta && !tb) {
-    c.noalias() += CMap(A + m0, K, mm, Eigen::OuterStride<>(M)).transpose() *
-                   CMap(B + n0, K, nn, Eigen::OuterStride<>(Nc));
+    c.noalias() += CMap(A + m0, K, mm, Eigen::OuterStride<>(lda)).transpose() *
+                   CMap(B + n0, K, nn, Eigen::OuterStride<>(ldb));
   } else {
-    c.noalias() += CMap(A + m0, K, mm, Eigen::OuterStride<>(M)).transpose() *
-                   CMap(B + n0 * K, nn, K, Eigen::OuterStride<>(K)).transpose();
+    c.noalias() += CMap(A + m0, K, mm, Eigen::OuterStride<>(lda)).transpose() *
+                   CMap(B + n0 * ldb, nn, K, Eigen::OuterStride<>(ldb)).transpose();
   }
 }
 
@@ -48,7 +48,8 @@ bool in_parallel() {
 
 }  // namespace
 
-void gemm(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, const real* B, real* C, bool accumulate) {
+void gemm_ld(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, index_t lda, const real* B,
+             index_t ldb, real* C, index_t ldc, bool accumulate) {
   if (M <= 0 || Nc <= 0) return;
   const index_t tm = (M + kGemmTileM - 1) / kGemmTileM, tn = (Nc + kGemmTileN - 1) / kGemmTileN;
   const index_t tiles = tm * tn;
@@ -56,9 +57,13 @@ void gemm(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, con
   CHOREO_OMP_FOR_IF(par)
   for (index_t t = 0; t < tiles; ++t) {
     const index_t m0 = (t / tn) * kGemmTileM, n0 = (t % tn) * kGemmTileN;
-    gemm_tile(ta, tb, M, Nc, K, A, B, C, accumulate, m0, std::min(kGemmTileM, M - m0), n0,
+    gemm_tile(ta, tb, K, A, lda, B, ldb, C, ldc, accumulate, m0, std::min(kGemmTileM, M - m0), n0,
               std::min(kGemmTileN, Nc - n0));
   }
+}
+
+void gemm(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, const real* B, real* C, bool accumulate) {
+  gemm_ld(ta, tb, M, Nc, K, A, ta ? M : K, B, tb ? K : Nc, C, Nc, accumulate);
 }
 
 // ---- matmul ---------------------------------------------------------------------------------------

@@ -69,10 +69,10 @@ TEST_CASE("determinism: the machine really runs 2 OpenMP threads here", "[determ
 #endif
 }
 
-TEST_CASE("determinism: conv2d at 1 and 2 threads (batch split and single-sample GEMM tiles)", "[determinism]") {
+TEST_CASE("determinism: conv2d at 1 and 2 threads (batch split and single-sample chunk split)", "[determinism]") {
   check_deterministic("conv2d batch 6", {{6, 16, 24, 20}, {16, 16, 3, 3}, {16}},
                       [](V x) { return conv2d(x[0], x[1], x[2], {1, 1}); });
-  check_deterministic("conv2d batch 1", {{1, 8, 48, 64}, {8, 8, 3, 3}, {8}},
+  check_deterministic("conv2d batch 1 (two position chunks)", {{1, 32, 64, 80}, {8, 32, 3, 3}, {8}},
                       [](V x) { return conv2d(x[0], x[1], x[2], {1, 1}); });
   check_deterministic("conv2d batch 20 stride 2", {{20, 4, 16, 12}, {6, 4, 3, 3}, {6}},
                       [](V x) { return conv2d(x[0], x[1], x[2], {2, 1}); });
@@ -83,6 +83,8 @@ TEST_CASE("determinism: conv1d and conv_transpose2d at 1 and 2 threads", "[deter
                       [](V x) { return conv1d(x[0], x[1], x[2], {1, 4, 2}); });
   check_deterministic("conv_transpose2d", {{5, 16, 12, 10}, {16, 8, 2, 2}, {8}},
                       [](V x) { return conv_transpose2d(x[0], x[1], x[2], {2, 0}); });
+  check_deterministic("conv 1x1 batch 3", {{3, 16, 40, 30}, {8, 16, 1, 1}, {8}},
+                      [](V x) { return conv2d(x[0], x[1], x[2]); });
 }
 
 TEST_CASE("determinism: max_pool2d, GRU, linear and matmul at 1 and 2 threads", "[determinism]") {

@@ -93,6 +93,9 @@ TEST_CASE("kernels: conv2d 2x32x24x16 matches the reference (3x3 pad 1, stride 2
   SECTION("3x3 pad 1") { check_conv2d(k::conv2d_geom(2, 32, 24, 16, 32, 3, 3, 1, 1), false); }
   SECTION("3x3 stride 2 pad 1") { check_conv2d(k::conv2d_geom(2, 32, 24, 16, 16, 3, 3, 2, 1), false); }
   SECTION("1x1") { check_conv2d(k::conv2d_geom(2, 32, 24, 16, 8, 1, 1, 1, 0), false); }
+  SECTION("32x64x64 input: output positions span two im2col chunks, split mid-row") {
+    check_conv2d(k::conv2d_geom(2, 32, 64, 64, 8, 3, 3, 1, 1), false);
+  }
   SECTION("5x3 no pad, batch of 17 (more samples than weight-gradient groups)") {
     check_conv2d(k::conv2d_geom(17, 3, 9, 7, 4, 5, 3, 1, 0), false);
   }
@@ -105,11 +108,14 @@ TEST_CASE("kernels: conv1d 3x14x200 matches the reference (pad, stride, dilation
   SECTION("k1") { check_conv2d(k::conv1d_geom(3, 14, 200, 16, 1, 1, 0, 1), true); }
 }
 
-TEST_CASE("kernels: conv_transpose2d 2x32x12x8 matches the reference", "[kernels]") {
+TEST_CASE("kernels: conv_transpose2d 2x32x12x8 and 2x4x64x64 match the reference", "[kernels]") {
   struct Case { index_t k; int s, p; };
+  struct Size { index_t Ci, H, W, Co; };
+  // The last size makes Co·KH·KW·H·W span two column chunks.
+  for (Size z : {Size{32, 12, 8, 16}, Size{4, 64, 64, 32}})
   for (Case c : {Case{2, 2, 0}, Case{3, 2, 1}, Case{4, 2, 1}, Case{3, 1, 1}}) {
-    const k::ConvGeom g = k::conv_transpose2d_geom(2, 32, 12, 8, 16, c.k, c.k, c.s, c.p);
-    INFO("kernel " << c.k << " stride " << c.s << " pad " << c.p);
+    const k::ConvGeom g = k::conv_transpose2d_geom(2, z.Ci, z.H, z.W, z.Co, c.k, c.k, c.s, c.p);
+    INFO("input " << z.Ci << "x" << z.H << "x" << z.W << " kernel " << c.k << " stride " << c.s << " pad " << c.p);
     const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Ci * g.Co * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
     Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
     Vec y0 = zeros(ny), y1 = zeros(ny);

@@ -34,9 +34,13 @@ TEST_CASE("gradcheck div broadcast", "[gradcheck]") {
   gradcheck("div", [](V x) { return div(x[0], x[1]); },
             {randn({2, 3, 4}, gen()), away_from_zero(randn({4}, gen(), 0.3), 0.7)});
 }
-TEST_CASE("gradcheck scalar ops add_scalar mul_scalar neg", "[gradcheck]") {
+TEST_CASE("gradcheck add_scalar", "[gradcheck]") {
   gradcheck("add_scalar", [](V x) { return add_scalar(x[0], 2.5); }, {randn({3, 2}, gen())});
+}
+TEST_CASE("gradcheck mul_scalar", "[gradcheck]") {
   gradcheck("mul_scalar", [](V x) { return mul_scalar(x[0], -1.75); }, {randn({3, 2}, gen())});
+}
+TEST_CASE("gradcheck neg", "[gradcheck]") {
   gradcheck("neg", [](V x) { return neg(x[0]); }, {randn({3, 2}, gen())});
 }
 TEST_CASE("gradcheck relu", "[gradcheck]") {
