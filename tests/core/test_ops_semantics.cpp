@@ -208,3 +208,21 @@ TEST_CASE("ops: transpose, concat, slice and pad move elements where they belong
   CHECK(pd.data()[6] == 9);
   CHECK(slice(pd, 2, 1, 5).to_vector() == a.to_vector());
 }
+
+TEST_CASE("ops: engine.md worked example y = sum(relu(W x + b))", "[ops][autograd]") {
+  // The numbers are derived by hand in docs/engine.md.
+  Tensor x = Tensor::from({1, 2}, {3, 1}, true);
+  Tensor W = Tensor::from({2, 2}, {1, -2, 0.5f, 1}, true);
+  Tensor b = Tensor::from({2}, {0.5f, -4}, true);
+  const long before = live_nodes();
+  Tensor z = linear(x, W, b);
+  CHECK(z.to_vector() == std::vector<real>{1.5f, -1.5f});
+  Tensor y = sum(relu(z));
+  CHECK(live_nodes() == before + 3);
+  CHECK(y.item() == 1.5f);
+  y.backward();
+  CHECK(live_nodes() == before);
+  CHECK(W.grad_tensor().to_vector() == std::vector<real>{3, 1, 0, 0});
+  CHECK(b.grad_tensor().to_vector() == std::vector<real>{1, 0});
+  CHECK(x.grad_tensor().to_vector() == std::vector<real>{1, -2});
+}
