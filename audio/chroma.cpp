@@ -1,0 +1,49 @@
+// Pitch-class profile from a semitone filterbank (see chroma.h).
+#include "audio/chroma.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "audio/decimate.h"
+#include "audio/filterbank.h"
+#include "audio/stft.h"
+
+namespace choreo::audio {
+
+int pitch_class(double hz) {
+  const int semis = int(std::lround(12.0 * std::log2(hz / 440.0)));
+  return ((semis + 9) % 12 + 12) % 12;
+}
+
+std::vector<float> chroma(const std::vector<float>& x, int sample_rate, const ChromaOptions& opt, int* frames_out) {
+  const int T = num_frames(x.size(), sample_rate, opt.fps);
+  if (frames_out) *frames_out = T;
+  std::vector<float> out(size_t(T) * 12, 0.f);  // [T][12]
+  if (T == 0) return out;
+  const std::vector<float> low = decimate(x, sample_rate, opt.decimation, opt.fmax * 1.05);
+  const int low_rate = sample_rate / opt.decimation;
+  const Spectrogram spec = stft_magnitude(low.data(), low.size(), low_rate, opt.frame_size, opt.fps);
+  FilterbankOptions fo;
+  fo.bands_per_octave = 12;
+  fo.fmin = opt.fmin;
+  fo.fmax = opt.fmax;
+  fo.normalise = true;
+  const LogFilterbank fb(spec.bins, spec.bin_hz, fo);
+  const Spectrogram bands = fb.apply(spec, true, opt.log_mul, 1.f);  // [frames][bands]
+  std::vector<int> pc(static_cast<size_t>(fb.bands()));
+  for (int b = 0; b < fb.bands(); ++b) pc[size_t(b)] = pitch_class(fb.centre_hz(b));
+  const int F = std::min(T, bands.frames);
+  for (int t = 0; t < F; ++t) {
+    float* o = &out[size_t(t) * 12];
+    const float* r = bands.row(t);
+    for (int b = 0; b < bands.bins; ++b) o[pc[size_t(b)]] += r[b];
+    const float mx = *std::max_element(o, o + 12);
+    if (mx > 1e-6f)
+      for (int c = 0; c < 12; ++c) o[c] /= mx;
+    else
+      std::fill(o, o + 12, 0.f);
+  }
+  return out;
+}
+
+}  // namespace choreo::audio

@@ -1,0 +1,128 @@
+// libsndfile decoding to mono float (see decode.h).
+#include "audio/decode.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include <sndfile.h>
+
+#include "audio/resample.h"
+
+namespace choreo::audio {
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& problem) {
+  throw std::runtime_error(path + ": " + problem);
+}
+
+struct SndFile {
+  SNDFILE* f = nullptr;
+  ~SndFile() {
+    if (f) sf_close(f);
+  }
+};
+
+std::string format_name(int format) {
+  SF_FORMAT_INFO fi{};
+  fi.format = format & SF_FORMAT_TYPEMASK;
+  std::string s = sf_command(nullptr, SFC_GET_FORMAT_INFO, &fi, sizeof(fi)) == 0 && fi.name ? fi.name : "?";
+  SF_FORMAT_INFO si{};
+  si.format = format & SF_FORMAT_SUBMASK;
+  if (sf_command(nullptr, SFC_GET_FORMAT_INFO, &si, sizeof(si)) == 0 && si.name) s += std::string(" / ") + si.name;
+  return s;
+}
+
+std::string seconds(sf_count_t frames, int rate) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f s", double(frames) / rate);
+  return buf;
+}
+
+}  // namespace
+
+void check_finite(const std::vector<float>& x, const std::string& what) {
+  for (size_t i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i]))
+      throw std::runtime_error(what + ": sample " + std::to_string(i) + " is " + (std::isnan(x[i]) ? "NaN" : "infinite") +
+                               " (the audio data is corrupt)");
+}
+
+Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptions& opt) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) fail(path, "no such file");
+  if (fs::is_directory(path, ec)) fail(path, "is a directory, not an audio file");
+  const auto bytes = fs::file_size(path, ec);
+  if (ec) fail(path, "cannot read file size (" + ec.message() + ")");
+  if (bytes == 0) fail(path, "empty file (0 bytes)");
+
+  SF_INFO si{};
+  SndFile sf;
+  sf.f = sf_open(path.c_str(), SFM_READ, &si);
+  if (!sf.f) {
+    std::string why = sf_strerror(nullptr);
+    fail(path, "not a readable audio file (libsndfile: " + why + ")");
+  }
+  if (si.channels < 1) fail(path, "has no audio channels");
+  if (si.samplerate < kMinRate || si.samplerate > kMaxRate)
+    fail(path, "sample rate " + std::to_string(si.samplerate) + " Hz is outside the supported 8000-192000 Hz");
+  if (info) {
+    info->source_rate = si.samplerate;
+    info->source_channels = si.channels;
+    info->format = format_name(si.format);
+  }
+  // Read in blocks and mix down; `frames` may be an estimate (MP3), so read until the stream ends.
+  const int ch = si.channels;
+  const sf_count_t block = 65536;
+  std::vector<float> buf(static_cast<size_t>(block * ch));
+  Audio out;
+  out.sample_rate = si.samplerate;
+  if (si.frames > 0 && si.frames < (sf_count_t(1) << 34)) out.samples.reserve(size_t(si.frames));
+  const float inv = 1.0f / float(ch);
+  for (;;) {
+    const sf_count_t got = sf_readf_float(sf.f, buf.data(), block);
+    if (got <= 0) break;
+    if (ch == 1) {
+      out.samples.insert(out.samples.end(), buf.begin(), buf.begin() + got);
+    } else {
+      for (sf_count_t i = 0; i < got; ++i) {
+        float s = 0.f;
+        for (int c = 0; c < ch; ++c) s += buf[size_t(i * ch + c)];
+        out.samples.push_back(s * inv);
+      }
+    }
+  }
+  const int err = sf_error(sf.f);
+  if (err != SF_ERR_NO_ERROR) fail(path, std::string("decoding failed (libsndfile: ") + sf_error_number(err) + ")");
+  if (out.samples.empty()) fail(path, "contains no audio samples");
+  // A stream that ends well before the length its header announces is truncated. (MP3 lengths
+  // without a Xing/Info header are estimates, so allow a little slack.)
+  const int major = si.format & SF_FORMAT_TYPEMASK;
+  const double slack = major == SF_FORMAT_MPEG ? 0.02 : 0.0;
+  if (si.frames > 0 && double(out.samples.size()) < double(si.frames) * (1.0 - slack) - 1.0) {
+    if (!opt.allow_truncated)
+      fail(path, "truncated: the header announces " + std::to_string(si.frames) + " frames (" +
+                     seconds(si.frames, si.samplerate) + ") but only " + std::to_string(out.samples.size()) + " (" +
+                     seconds(sf_count_t(out.samples.size()), si.samplerate) + ") could be decoded");
+    if (info) {
+      info->truncated = true;
+      info->announced_frames = si.frames;
+      info->decoded_frames = (long long)out.samples.size();
+    }
+  }
+  check_finite(out.samples, path);
+  return out;
+}
+
+Audio load_audio(const std::string& path, DecodedInfo* info, const DecodeOptions& opt) {
+  Audio a = decode_audio(path, info, opt);
+  if (a.sample_rate != kAnalysisRate) {
+    a.samples = resample(a.samples, a.sample_rate, kAnalysisRate);
+    a.sample_rate = kAnalysisRate;
+  }
+  return a;
+}
+
+}  // namespace choreo::audio

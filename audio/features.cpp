@@ -1,0 +1,57 @@
+// One song's full feature extraction (see features.h).
+#include "audio/features.h"
+
+#include <algorithm>
+
+#include "audio/decode.h"
+
+namespace choreo::audio {
+
+SongFeatures extract_features(const std::vector<float>& x, const FeatureOptions& opt) {
+  SongFeatures f;
+  f.duration = double(x.size()) / kAnalysisRate;
+  f.frames = num_frames(x.size(), kAnalysisRate, kFeatureFps);
+  SpectrumCache cache(x.data(), x.size(), kAnalysisRate, kFeatureFps);
+  f.onset_act = superflux_activation(cache, opt.superflux);
+  f.onsets = pick_onsets(f.onset_act, kFeatureFps, opt.peaks);
+  std::unique_ptr<BeatActivation> fallback;
+  const BeatActivation* ba = opt.beat_activation;
+  if (!ba) {
+    fallback = default_beat_activation();
+    ba = fallback.get();
+  }
+  f.beat_activation_name = ba->name();
+  f.beat_act = ba->compute(cache);
+  f.beat_act.resize(size_t(f.frames), 0.f);
+  DbnBeatOptions dbn = opt.dbn;
+  dbn.fps = kFeatureFps;
+  f.beats = DbnBeatTracker(dbn).track(f.beat_act);
+  f.tempo = tempo_from_beats(f.beats);
+  ChromaOptions co = opt.chroma;
+  co.fps = kChromaFps;
+  f.chroma = chroma(x, kAnalysisRate, co, &f.chroma_frames);
+  return f;
+}
+
+std::vector<float> SongFeatures::model_input() const {
+  std::vector<float> m(size_t(frames) * kModelChannels, 0.f);  // [T][14]
+  for (int t = 0; t < frames; ++t) {
+    float* row = &m[size_t(t) * kModelChannels];
+    if (chroma_frames > 0) {
+      const int c = std::min(chroma_frames - 1, t * kChromaFps / kFeatureFps);
+      std::copy_n(&chroma[size_t(c) * 12], 12, row);
+    }
+    row[12] = beat_act[size_t(t)];
+    row[13] = onset_act[size_t(t)];
+  }
+  return m;
+}
+
+const std::vector<std::string>& model_channel_names() {
+  static const std::vector<std::string> names{"chroma_C", "chroma_C#", "chroma_D", "chroma_D#", "chroma_E",
+                                              "chroma_F", "chroma_F#", "chroma_G", "chroma_G#", "chroma_A",
+                                              "chroma_A#", "chroma_B", "beat_activation", "onset_activation"};
+  return names;
+}
+
+}  // namespace choreo::audio

@@ -1,0 +1,59 @@
+// The whole audio front-end for one song: 44.1 kHz mono in, every feature ChoreoNet reads out.
+//
+// Dims: T = ceil(n * 100 / 44100) frames at 100 fps; T10 = ceil(n * 10 / 44100) chroma frames.
+// The model input is [T][14]: chroma (held: frame t uses chroma frame floor(t / 10)), then the beat
+// activation, then the onset (SuperFlux) activation.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "audio/beat_activation.h"
+#include "audio/chroma.h"
+#include "audio/dbn_beats.h"
+#include "audio/onsets.h"
+
+namespace choreo::audio {
+
+constexpr int kFeatureFps = 100;
+constexpr int kChromaFps = 10;
+constexpr int kModelChannels = 14;
+
+// The tracker as the pipeline runs it: madmom's DBN plus a log-normal tempo prior at 90 bpm with
+// a one-octave spread (the weight-free activation needs it to pick the beat level; see docs/audio.md).
+inline DbnBeatOptions pipeline_dbn_options() {
+  DbnBeatOptions o;
+  o.prior_bpm = 90.0;
+  o.prior_octaves = 1.0;
+  return o;
+}
+
+struct FeatureOptions {
+  SuperFluxOptions superflux;
+  PeakPickOptions peaks;
+  DbnBeatOptions dbn = pipeline_dbn_options();
+  ChromaOptions chroma;
+  const BeatActivation* beat_activation = nullptr;  // nullptr: the weight-free default
+};
+
+struct SongFeatures {
+  double duration = 0;             // s
+  int frames = 0;                  // T
+  int chroma_frames = 0;           // T10
+  std::vector<float> chroma;       // [T10][12], bin 0 = C
+  std::vector<float> beat_act;     // [T] in [0, 1]
+  std::vector<float> onset_act;    // [T] SuperFlux units (>= 0)
+  std::vector<double> beats;       // s
+  std::vector<double> onsets;      // s
+  double tempo = 0;                // bpm, tempo_from_beats (0: fewer than 2 beats)
+  std::string beat_activation_name;
+
+  std::vector<float> model_input() const;  // [T][14]
+};
+
+// signal: [n] mono at kAnalysisRate (44.1 kHz).
+SongFeatures extract_features(const std::vector<float>& signal, const FeatureOptions& opt = {});
+
+// The names of the 14 model-input channels, in order.
+const std::vector<std::string>& model_channel_names();
+
+}  // namespace choreo::audio
