@@ -94,10 +94,11 @@ MarkerData extract_markers(const C3dFile& c3d) {
   return d;
 }
 
-int reject_spikes(MarkerData& d, const GapFillOptions& opt) {
+namespace {
+int reject_spikes_pass(MarkerData& d, int h, double spike_mm) {
   // A sample further than spike_mm from the per-axis running median (window 2h+1) of its marker's
   // measured samples is a labelling glitch (a swap or a ghost marker), not motion: mark it unseen.
-  const int F = d.frames, h = opt.spike_half_window;
+  const int F = d.frames;
   int rejected = 0;
   std::vector<double> w[3];
   std::vector<unsigned char> bad(d.seen.size(), 0);
@@ -113,11 +114,20 @@ int reject_spikes(MarkerData& d, const GapFillOptions& opt) {
         std::nth_element(w[a].begin(), w[a].begin() + static_cast<long>(w[a].size() / 2), w[a].end());
         med[a] = w[a][w[a].size() / 2];
       }
-      if ((d.at(f, m) - med).norm() > opt.spike_mm) bad[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] = 1;
+      if ((d.at(f, m) - med).norm() > spike_mm) bad[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] = 1;
     }
   for (size_t i = 0; i < bad.size(); ++i)
     if (bad[i]) { d.seen[i] = 0; ++rejected; }
   return rejected;
+}
+}  // namespace
+
+int reject_spikes(MarkerData& d, const GapFillOptions& opt) {
+  // A short window with a tight threshold catches brief glitches without bending fast arcs; a long
+  // window with a loose one catches glitches lasting several frames.
+  int n = reject_spikes_pass(d, opt.spike_half_window, opt.spike_mm);
+  n += reject_spikes_pass(d, opt.long_spike_half_window, opt.long_spike_mm);
+  return n;
 }
 
 std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
@@ -135,7 +145,7 @@ std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
       while (f < F && !d.was_seen(f, m)) ++f;
       const int g1 = f - 1;
       const bool bounded = g0 > 0 && f < F;
-      const bool is_long = (g1 - g0 + 1) > opt.max_short_gap || !bounded;
+      const bool is_long = (g1 - g0 + 1) > opt.max_short_gap;
       if (!is_long) continue;
       GapReport rep{marker_names()[static_cast<size_t>(m)], g0, g1, "linear"};
       if (!bounded) rep.filled_by = "hold";

@@ -41,11 +41,13 @@ struct MarkerData {
 struct GapFillOptions {
   int max_short_gap = 40;  // frames (0.5 s at 80 fps): longer gaps are reported
   double spike_mm = 100;   // reject_spikes: distance from the running median that marks a glitch
-  int spike_half_window = 7;
+  int spike_half_window = 3;
+  double long_spike_mm = 250;     // second pass: a longer window, a looser threshold
+  int long_spike_half_window = 10;  // 7 frames: a fast arc (5 m/s at 0.6 m radius) bends < 30 mm off its median
 };
 
 // Marks as unseen every sample that sits more than spike_mm from its marker's running median
-// (labelling glitches: swapped or ghost markers). Returns the number of samples rejected.
+// (labelling glitches: swapped or ghost markers), then the same with the long window/threshold. Returns the number of samples rejected.
 int reject_spikes(MarkerData& m, const GapFillOptions& opt = {});
 
 // Picks the required markers from `c3d`. Throws "<file>: missing required markers: A, B" if any

@@ -24,8 +24,9 @@ Eigen::Quaterniond slerp(const Eigen::Quaterniond& a, const Eigen::Quaterniond& 
 }
 
 double geodesic(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  const double d = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
-  return 2 * std::acos(d);
+  // 2 acos |<a, b>|, computed as 2 atan2(|v|, |w|) of a^-1 b: exact near zero, where acos is not.
+  const Eigen::Quaterniond r = a.normalized().conjugate() * b.normalized();
+  return 2 * std::atan2(r.vec().norm(), std::abs(r.w()));
 }
 
 namespace {

@@ -27,8 +27,8 @@ Eigen::Quaterniond from_euler(const Eigen::Vector3d& angles, const std::string& 
 void from_euler_check(const std::string& order);
 
 // "Smallest three": drop the largest-magnitude component (made positive), store the other three in
-// [-1/sqrt2, 1/sqrt2] as `bits`-bit integers plus the dropped index. Max angular error about
-// 2.9 / 2^bits rad (15 bits: 0.005 degrees).
+// [-1/sqrt2, 1/sqrt2] as `bits`-bit integers plus the dropped index. Max angular error below
+// 5 / 2^bits rad (15 bits: 0.009 degrees).
 std::uint64_t quantise_quat(const Eigen::Quaterniond& q, int bits);
 Eigen::Quaterniond dequantise_quat(std::uint64_t code, int bits);
 

@@ -1,0 +1,105 @@
+// `choreo mocap stitch --cau LIST --beats FILE -o OUT.bvh`: a dance from a CAU sequence and music
+// beat times: clips warped onto the beats, root-aligned, transitions linearly blended.
+// LIST is comma-separated tags or a file with one tag per line; FILE holds one beat time (seconds)
+// per line (further columns, as in madmom's .beats files, are ignored).
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "apps/cli.h"
+#include "apps/cmd_mocap.h"
+#include "motion/bvh.h"
+#include "core/io.h"
+#include "motion/stitch.h"
+
+namespace {
+using namespace choreo;
+
+std::vector<std::string> read_cau_list(const std::string& spec) {
+  std::vector<std::string> tags;
+  std::string text = spec;
+  if (std::filesystem::is_regular_file(spec)) {
+    std::ifstream in(spec);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  std::string cur;
+  for (char c : text + ",") {
+    if (c == ',' || c == '\n' || c == '\r' || c == ' ' || c == '\t') {
+      if (!cur.empty()) tags.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (tags.empty()) throw cli::UsageError("option --cau: no CAU tags in '" + spec + "'");
+  return tags;
+}
+
+std::vector<double> read_beats(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
+  std::vector<double> t;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    std::istringstream ls(line);
+    std::string first;
+    if (!(ls >> first) || first[0] == '#') continue;
+    char* end = nullptr;
+    const double v = std::strtod(first.c_str(), &end);
+    if (end == first.c_str() || *end != '\0' || !std::isfinite(v))
+      throw std::runtime_error(path + ": line " + std::to_string(n) + ": '" + first + "' is not a beat time in seconds");
+    t.push_back(v);
+  }
+  if (t.empty()) throw std::runtime_error(path + ": no beat times");
+  return t;
+}
+
+int run_stitch(const std::vector<std::string>& argv) {
+  cli::Args args("mocap stitch", "Build a dance BVH from a CAU sequence and music beat times (linear blending baseline).");
+  args.option("--cau", "LIST", "CAU tags, comma-separated, or a file with one per line")
+      .option("--beats", "FILE", "beat times in seconds, one per line")
+      .option("-o", "OUT.bvh", "output BVH")
+      .option("--pack", "DIR", "motion pack", motion::MotionPack::default_dir())
+      .option("--gap", "W", "frames blended around each transition", "64")
+      .option("--timeline", "OUT.json", "also write the clip placements and transition windows as JSON");
+  if (!args.parse(argv)) return 0;
+  for (const char* o : {"--cau", "--beats", "-o"})
+    if (!args.has(o)) throw cli::UsageError(std::string("missing ") + o);
+  motion::StitchOptions so;
+  so.gap = args.get_int("--gap", 0, 1000);
+  const auto tags = read_cau_list(args.get("--cau"));
+  const auto beats = read_beats(args.get("--beats"));
+  const motion::MotionPack pack = motion::MotionPack::load(args.get("--pack"));
+  motion::StitchedDance d;
+  try {
+    d = motion::stitch_dance(pack, tags, beats, so);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(args.get("--beats") + ": " + e.what());
+  }
+  motion::write_bvh(args.get("-o"), d.motion);
+  if (args.has("--timeline")) {
+    std::ostringstream os;
+    os << "{\n \"fps\": " << d.motion.fps << ",\n \"frames\": " << d.motion.frames() << ",\n \"clips\": [";
+    for (size_t i = 0; i < d.clips.size(); ++i)
+      os << (i ? "," : "") << "\n  {\"tag\": \"" << d.clips[i].tag << "\", \"first_frame\": " << d.clips[i].first_frame << ", \"frames\": " << d.clips[i].frames << "}";
+    os << "\n ],\n \"transitions\": [";
+    for (size_t i = 0; i < d.transitions.size(); ++i) {
+      const auto& w = d.transitions[i];
+      os << (i ? "," : "") << "\n  {\"boundary\": " << w.boundary << ", \"gap_start\": " << w.gap_start << ", \"gap_len\": " << w.gap_len
+         << ", \"window_start\": " << w.window_start << ", \"window_len\": " << w.window_len << "}";
+    }
+    os << "\n ]\n}\n";
+    choreo::write_file_atomic(args.get("--timeline"), os.str());
+  }
+  std::cerr << "wrote " << args.get("-o") << ": " << tags.size() << " CAUs, " << d.motion.frames() << " frames, " << d.transitions.size()
+            << " blended transitions\n";
+  return 0;
+}
+
+cli::MocapRegistrar reg("stitch", "stitch CAU clips onto music beats into one BVH", run_stitch);
+}  // namespace

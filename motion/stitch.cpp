@@ -1,0 +1,91 @@
+// Stage 2 assembly: see stitch.h.
+#include "motion/stitch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "motion/blend.h"
+#include "motion/quat.h"
+#include "motion/root_align.h"
+#include "motion/time_warp.h"
+
+namespace choreo::motion {
+
+StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string>& caus, const std::vector<double>& beats,
+                           const StitchOptions& opt) {
+  if (caus.empty()) throw std::invalid_argument("the CAU sequence is empty");
+  if (opt.gap < 0 || opt.context < 0) throw std::invalid_argument("gap and context must be >= 0");
+  int need = 1;
+  for (const auto& t : caus) {
+    if (!pack.has(t)) throw std::invalid_argument("CAU '" + t + "' has no motion in the pack");
+    need += pack.info(t).beats;
+  }
+  if (static_cast<int>(beats.size()) < need)
+    throw std::invalid_argument("the CAU sequence spans " + std::to_string(need - 1) + " beats and needs " + std::to_string(need) +
+                                " beat times, but only " + std::to_string(beats.size()) + " were given");
+  for (size_t i = 0; i < beats.size(); ++i) {
+    if (!std::isfinite(beats[i]) || beats[i] < 0) throw std::invalid_argument("beat time " + std::to_string(i + 1) + " is negative or not a number");
+    if (i > 0 && !(beats[i] > beats[i - 1])) throw std::invalid_argument("beat times must increase (beat " + std::to_string(i + 1) + ")");
+  }
+  const double fps = pack.fps();
+  StitchedDance out;
+  Motion& m = out.motion;
+  m.skeleton = pack.skeleton();
+  m.fps = fps;
+  int b0 = 0;
+  std::vector<Motion> parts;
+  for (size_t k = 0; k < caus.size(); ++k) {
+    const CauInfo& info = pack.info(caus[k]);
+    const std::vector<double> targets(beats.begin() + b0, beats.begin() + b0 + info.beats + 1);
+    const int first = k == 0 ? 0 : static_cast<int>(std::lround(targets.front() * fps));
+    const int last = static_cast<int>(std::lround(targets.back() * fps));  // exclusive, except for the final clip
+    const int end = k + 1 == caus.size() ? last + 1 : last;
+    Motion clip = pack.clip_on_default_skeleton(caus[k]);
+    Motion warped = time_warp(clip, info.beat_anchors, targets, fps, first / fps, end - first);
+    if (opt.align_roots) {
+      if (k == 0) align_root(warped, Eigen::Vector2d::Zero(), heading(warped.q(0, 0)));
+      else align_root_to(warped, parts.back(), parts.back().frames() - 1);  // start where the previous clip ends
+    }
+    ClipPlacement pl;
+    pl.tag = caus[k];
+    pl.first_frame = first;
+    pl.frames = warped.frames();
+    for (double t : targets) pl.beat_frames.push_back(t * fps);
+    out.clips.push_back(pl);
+    parts.push_back(std::move(warped));
+    b0 += info.beats;
+  }
+  int total = 0;
+  for (const auto& p : parts) total += p.frames();
+  m.resize(total);
+  int at = 0;
+  for (const auto& p : parts) {
+    for (int f = 0; f < p.frames(); ++f, ++at) {
+      m.root_pos[static_cast<size_t>(at)] = p.root_pos[static_cast<size_t>(f)];
+      for (int j = 0; j < m.joints(); ++j) m.q(at, j) = at > 0 ? align_sign(p.q(f, j), m.q(at - 1, j)) : p.q(f, j);
+    }
+  }
+  // Transition gaps, centred on each boundary, kept inside both neighbours' own frames.
+  for (size_t k = 1; k < parts.size(); ++k) {
+    const ClipPlacement& L = out.clips[k - 1];
+    const ClipPlacement& R = out.clips[k];
+    const int boundary = R.first_frame;
+    const int left_room = boundary - L.first_frame - 1, right_room = R.frames - 1;
+    int half_l = std::min(opt.gap / 2, left_room / 2), half_r = std::min(opt.gap - opt.gap / 2, right_room / 2);
+    if (half_l + half_r <= 0) continue;
+    TransitionWindow w;
+    w.left_clip = static_cast<int>(k - 1);
+    w.right_clip = static_cast<int>(k);
+    w.boundary = boundary;
+    w.gap_start = boundary - half_l;
+    w.gap_len = half_l + half_r;
+    w.window_start = std::max(0, w.gap_start - opt.context);
+    w.window_len = std::min(m.frames(), w.gap_start + w.gap_len + opt.context) - w.window_start;
+    blend_linear(m, w.gap_start, w.gap_len);
+    out.transitions.push_back(w);
+  }
+  return out;
+}
+
+}  // namespace choreo::motion
