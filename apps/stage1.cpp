@@ -185,7 +185,7 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
   int b = 0;
   const int n_beats = static_cast<int>(beats.size());
   Tensor window = Tensor::empty({1, model.options.in_channels, model.options.window});
-  while (b < n_beats) {
+  while (b < n_beats - 1) {
     music_window(music, beats[static_cast<size_t>(b)], model.options.window, window.data());
     Tensor m = model.encode(window);
     auto [logp, h_next] = model.step(m, {prev}, h);
@@ -195,7 +195,8 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
     for (int tok = 0; tok < V; ++tok) {
       if (!vocab.is_cau(tok) || !allowed_in[static_cast<size_t>(tok)]) continue;
       if (style != "auto" && type_of(tok) != style) continue;
-      if (b + unit_beats[static_cast<size_t>(tok)] > n_beats) continue;
+      const int nb = unit_beats[static_cast<size_t>(tok)];
+      if (nb <= 0 || b + nb > n_beats - 1) continue;  // the unit's last beat must be a tracked beat
       cand.push_back({static_cast<double>(logp.data()[tok]), tok});
     }
     if (cand.empty()) break;  // nothing fits the remaining beats: the dance ends

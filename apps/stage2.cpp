@@ -1,0 +1,293 @@
+// Stage 2 inpainting: motion windows <-> network tensors, training, evaluation against linear
+// blending, and filling a stitched dance's transitions (see stage2.h).
+#include "apps/stage2.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "apps/progress.h"
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "core/optim.h"
+#include "core/safetensors.h"
+#include "motion/blend.h"
+
+namespace choreo::app {
+
+using Eigen::AngleAxisd;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+using motion::Motion;
+
+namespace {
+
+constexpr double kCmPerUnit = 10.0;  // root displacement features are in cm per frame
+
+int clampf(int f, int frames) { return std::max(0, std::min(frames - 1, f)); }
+
+// Heading of the root at frame f: the yaw (about +Z, the capture's up axis) of the root's x axis.
+double heading(const Motion& m, int f) {
+  const Vector3d x = m.q(f, 0) * Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+void put_quat(float* dst, Quaterniond q, const float* prev) {
+  if (prev && (q.w() * prev[0] + q.x() * prev[1] + q.y() * prev[2] + q.z() * prev[3]) < 0) q.coeffs() *= -1;
+  if (!prev && q.w() < 0) q.coeffs() *= -1;
+  dst[0] = static_cast<float>(q.w());
+  dst[1] = static_cast<float>(q.x());
+  dst[2] = static_cast<float>(q.y());
+  dst[3] = static_cast<float>(q.z());
+}
+
+Quaterniond get_quat(const float* src) {
+  Quaterniond q(src[0], src[1], src[2], src[3]);
+  const double n = q.norm();
+  return n > 1e-8 ? Quaterniond(q.coeffs() / n) : Quaterniond::Identity();
+}
+
+int joint_params(const Motion& m) { return 4 * (m.joints() - 1); }
+
+}  // namespace
+
+void motion_window(const Motion& m, int start, float* joint, float* root) {
+  const int F = m.frames(), J = m.joints(), Pj = joint_params(m);
+  const int f0 = clampf(start, F);
+  const AngleAxisd unturn(-heading(m, f0), Vector3d::UnitZ());
+  const Quaterniond unturn_q(unturn);
+  for (int t = 0; t < kWindow; ++t) {
+    const int f = clampf(start + t, F);
+    float* jr = joint + static_cast<size_t>(t) * Pj;
+    for (int j = 1; j < J; ++j)
+      put_quat(jr + 4 * (j - 1), m.q(f, j), t ? jr - Pj + 4 * (j - 1) : nullptr);
+    float* rr = root + static_cast<size_t>(t) * 7;
+    const int fp = clampf(f - 1, F);
+    const Vector3d d = unturn * (m.root_pos[static_cast<size_t>(f)] - m.root_pos[static_cast<size_t>(fp)]) / kCmPerUnit;
+    for (int k = 0; k < 3; ++k) rr[k] = static_cast<float>(d[k]);
+    put_quat(rr + 3, unturn_q * m.q(f, 0), t ? rr - 7 + 3 : nullptr);
+  }
+}
+
+void write_gap(Motion& m, int start, int gap_start, int gap_len, const float* joint, const float* root) {
+  const int F = m.frames(), J = m.joints(), Pj = joint_params(m);
+  if (gap_start < 1 || gap_start + gap_len >= F) throw std::invalid_argument("write_gap: the gap needs a frame on each side");
+  const AngleAxisd turn(heading(m, clampf(start, F)), Vector3d::UnitZ());
+  const Quaterniond turn_q(turn);
+  for (int f = gap_start; f < gap_start + gap_len; ++f) {
+    const int t = f - start;
+    for (int j = 1; j < J; ++j) m.q(f, j) = get_quat(joint + static_cast<size_t>(t) * Pj + 4 * (j - 1));
+    m.q(f, 0) = (turn_q * get_quat(root + static_cast<size_t>(t) * 7 + 3)).normalized();
+    const float* d = root + static_cast<size_t>(t) * 7;
+    m.root_pos[static_cast<size_t>(f)] = m.root_pos[static_cast<size_t>(f - 1)] + turn * Vector3d(d[0], d[1], d[2]) * kCmPerUnit;
+  }
+  // Spread the integration drift so the path meets the frame after the gap.
+  const int after = gap_start + gap_len;
+  const float* d = root + static_cast<size_t>(after - start) * 7;
+  const Vector3d predicted = m.root_pos[static_cast<size_t>(after - 1)] + turn * Vector3d(d[0], d[1], d[2]) * kCmPerUnit;
+  const Vector3d err = m.root_pos[static_cast<size_t>(after)] - predicted;
+  for (int i = 0; i < gap_len; ++i)
+    m.root_pos[static_cast<size_t>(gap_start + i)] += err * (double(i + 1) / (gap_len + 1));
+}
+
+namespace {
+
+// Runs both nets on N windows. joint_in [N, T, Pj], root_in [N, T, 7] with gaps already zeroed.
+void run_models(InpaintModels& models, const Tensor& joint_in, const Tensor& root_in, Tensor* joint_out, Tensor* root_out) {
+  NoGradGuard ng;
+  models.joint->eval();
+  models.root->eval();
+  *joint_out = models.joint->forward(joint_in);
+  *root_out = models.root->forward(root_in);
+}
+
+void zero_gap(Tensor& x) {
+  const index_t N = x.size(0), T = x.size(1), P = x.size(2);
+  for (index_t n = 0; n < N; ++n)
+    for (index_t t = kGapStart; t < kGapStart + kGap && t < T; ++t)
+      std::fill_n(x.data() + (n * T + t) * P, P, real(0));
+}
+
+void fill_inputs(const Motion& m, int start, Tensor& joint, Tensor& root, index_t n) {
+  const index_t Pj = joint.size(2);
+  std::vector<float> jw(static_cast<size_t>(kWindow * Pj)), rw(kWindow * 7);
+  motion_window(m, start, jw.data(), rw.data());
+  std::copy(jw.begin(), jw.end(), joint.data() + n * kWindow * Pj);
+  std::copy(rw.begin(), rw.end(), root.data() + n * kWindow * 7);
+}
+
+std::vector<float> row(const Tensor& t, index_t n) {
+  const index_t per = t.size(1) * t.size(2);
+  return std::vector<float>(t.data() + n * per, t.data() + (n + 1) * per);
+}
+
+double angle_deg(const Quaterniond& a, const Quaterniond& b) {
+  const double d = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
+  return 2.0 * std::acos(d) * 180.0 / M_PI;
+}
+
+// Gap errors of `test` against `truth`: mean joint angle (deg) and root position error (mm).
+void gap_errors(const Motion& truth, const Motion& test, int gs, int len, double* deg, double* mm) {
+  double a = 0, p = 0;
+  for (int f = gs; f < gs + len; ++f) {
+    for (int j = 1; j < truth.joints(); ++j) a += angle_deg(truth.q(f, j), test.q(f, j));
+    p += (truth.root_pos[static_cast<size_t>(f)] - test.root_pos[static_cast<size_t>(f)]).norm();
+  }
+  *deg = a / (len * (truth.joints() - 1));
+  *mm = p / len;
+}
+
+std::unique_ptr<nn::InpaintNet> make_net(int params, const std::string& plan, Generator& gen) {
+  nn::InpaintNetOptions o = nn::InpaintNetOptions::preset(params == 7 ? "root" : "joint", plan);
+  o.params = params;
+  return std::make_unique<nn::InpaintNet>(o, gen);
+}
+
+}  // namespace
+
+void inpaint_transitions(motion::StitchedDance& dance, InpaintModels& models) {
+  Motion& m = dance.motion;
+  std::vector<const motion::TransitionWindow*> todo;
+  for (const auto& tw : dance.transitions)
+    if (tw.gap_len == kGap && tw.gap_start - kGapStart >= 0 && tw.gap_start - kGapStart + kWindow <= m.frames() &&
+        tw.gap_start + kGap < m.frames())
+      todo.push_back(&tw);  // windows cut off by the dance's ends keep their linear blend
+  if (todo.empty()) return;
+  const index_t N = static_cast<index_t>(todo.size()), Pj = joint_params(m);
+  if (models.joint->options.params != Pj)
+    throw std::runtime_error("inpainting model expects " + std::to_string(models.joint->options.params) +
+                             " joint parameters, the skeleton has " + std::to_string(Pj));
+  Tensor ji = Tensor::empty({N, kWindow, Pj}), ri = Tensor::empty({N, kWindow, 7});
+  for (index_t n = 0; n < N; ++n) fill_inputs(m, todo[static_cast<size_t>(n)]->gap_start - kGapStart, ji, ri, n);
+  zero_gap(ji);
+  zero_gap(ri);
+  Tensor jo, ro;
+  run_models(models, ji, ri, &jo, &ro);
+  for (index_t n = 0; n < N; ++n) {
+    const auto* tw = todo[static_cast<size_t>(n)];
+    write_gap(m, tw->gap_start - kGapStart, tw->gap_start, kGap, row(jo, n).data(), row(ro, n).data());
+  }
+}
+
+InpaintReport evaluate_inpaint(InpaintModels& models, const std::vector<Motion>& val) {
+  InpaintReport r;
+  double deg_i = 0, deg_l = 0, mm_i = 0, mm_l = 0;
+  int n = 0;
+  for (const Motion& m : val) {
+    for (int start = 0; start + kWindow <= m.frames(); start += kWindow / 2) {
+      const int gs = start + kGapStart;
+      if (gs < 1 || gs + kGap >= m.frames()) continue;
+      Motion lin = m;
+      motion::blend_linear(lin, gs, kGap);
+      Tensor ji = Tensor::empty({1, kWindow, joint_params(m)}), ri = Tensor::empty({1, kWindow, 7});
+      fill_inputs(m, start, ji, ri, 0);
+      zero_gap(ji);
+      zero_gap(ri);
+      Tensor jo, ro;
+      run_models(models, ji, ri, &jo, &ro);
+      Motion inp = m;
+      write_gap(inp, start, gs, kGap, row(jo, 0).data(), row(ro, 0).data());
+      double d, p;
+      gap_errors(m, lin, gs, kGap, &d, &p);
+      deg_l += d, mm_l += p;
+      gap_errors(m, inp, gs, kGap, &d, &p);
+      deg_i += d, mm_i += p;
+      n++;
+    }
+  }
+  r.val_windows = n;
+  if (n) {
+    r.val_deg_inpaint = deg_i / n, r.val_deg_linear = deg_l / n;
+    r.val_root_mm_inpaint = mm_i / n, r.val_root_mm_linear = mm_l / n;
+  }
+  return r;
+}
+
+InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& train, const std::vector<Motion>& val,
+                            const InpaintTrainOptions& opt) {
+  std::vector<const Motion*> usable;
+  long total_frames = 0;
+  for (const Motion& m : train)
+    if (m.frames() >= kWindow) usable.push_back(&m), total_frames += m.frames() - kWindow + 1;
+  if (usable.empty()) throw std::runtime_error("train-inpaint: no training motion is 192 frames long");
+  const int Pj = joint_params(*usable[0]);
+  Generator gen(opt.seed);
+  if (!models.loaded()) {
+    models.joint = make_net(Pj, opt.plan, gen);
+    models.root = make_net(7, opt.plan, gen);
+  }
+  models.joint->train();
+  models.root->train();
+  AdamOptions ao;
+  ao.lr = opt.lr;
+  Adam adam_j(models.joint->named_parameters(), ao), adam_r(models.root->named_parameters(), ao);
+  InpaintReport rep;
+  rep.train_windows = static_cast<int>(total_frames);
+  Progress progress("train inpaint", opt.steps);
+  const index_t B = opt.batch;
+  Tensor jt = Tensor::empty({B, kWindow, Pj}), rt = Tensor::empty({B, kWindow, 7});
+  Tensor ji = Tensor::empty({B, kWindow, Pj}), ri = Tensor::empty({B, kWindow, 7});
+  for (int step = 0; step < opt.steps; ++step) {
+    for (index_t b = 0; b < B; ++b) {
+      // A window start uniform over all valid starts of all motions.
+      long k = static_cast<long>(gen.uniform() * static_cast<double>(total_frames));
+      size_t mi = 0;
+      while (k >= usable[mi]->frames() - kWindow + 1) k -= usable[mi]->frames() - kWindow + 1, mi++;
+      fill_inputs(*usable[mi], static_cast<int>(k), jt, rt, b);
+    }
+    ji.copy_from(jt);
+    ri.copy_from(rt);
+    zero_gap(ji);
+    zero_gap(ri);
+    adam_j.zero_grad();
+    adam_r.zero_grad();
+    Tensor pj = models.joint->forward(ji);
+    Tensor lj = geodesic_loss(reshape(pj, Shape{B, kWindow, Pj / 4, 4}), reshape(jt, Shape{B, kWindow, Pj / 4, 4}),
+                              Reduction::Mean);
+    lj.backward();
+    adam_j.step();
+    Tensor pr = models.root->forward(ri);
+    Tensor lr = l1_loss(pr, rt);
+    lr.backward();
+    adam_r.step();
+    rep.final_joint_loss = lj.item();
+    rep.final_root_loss = lr.item();
+    rep.steps++;
+    progress.tick("step", lj.item());
+  }
+  progress.done();
+  InpaintReport ev = evaluate_inpaint(models, val);
+  ev.steps = rep.steps;
+  ev.train_windows = rep.train_windows;
+  ev.final_joint_loss = rep.final_joint_loss;
+  ev.final_root_loss = rep.final_root_loss;
+  return ev;
+}
+
+void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
+                         const std::map<std::string, std::string>& metadata) {
+  auto meta_j = metadata, meta_r = metadata;
+  meta_j["part"] = "joint";
+  meta_j["options"] = models.joint->options.to_json();
+  meta_r["part"] = "root";
+  meta_r["options"] = models.root->options.to_json();
+  models.joint->save(prefix + "_joint.safetensors", meta_j);
+  models.root->save(prefix + "_root.safetensors", meta_r);
+}
+
+InpaintModels load_inpaint_models(const std::string& prefix) {
+  InpaintModels models;
+  Generator gen(0);
+  for (const char* part : {"joint", "root"}) {
+    const std::string path = prefix + "_" + part + ".safetensors";
+    SafetensorsFile f = load_safetensors(path);
+    auto it = f.metadata.find("options");
+    if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");
+    auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
+    net->load_state_dict(f);
+    (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
+  }
+  return models;
+}
+
+}  // namespace choreo::app
