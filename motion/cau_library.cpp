@@ -133,8 +133,11 @@ CauLibrary build_cau_library(const std::string& data_dir, const LibraryOptions& 
     }
     const Motion& full = it->second.motion;
     if (r.end_frame > full.frames() - 1)
-      throw std::runtime_error(where + ": frames " + std::to_string(r.start_frame) + ".." + std::to_string(r.end_frame) + " lie outside " + c3d +
-                               " (" + std::to_string(full.frames()) + " frames)");
+    {
+      std::ostringstream os;
+      os << where << ": frames " << r.start_frame << ".." << r.end_frame << " lie outside " << c3d << " (" << full.frames() << " frames)";
+      throw std::runtime_error(os.str());
+    }
     CauClip clip;
     clip.tag = r.tag;
     clip.dance_type = r.tag.substr(0, r.tag.find('-'));
