@@ -54,6 +54,10 @@ ConvGeom conv_transpose2d_geom(index_t N, index_t Ci, index_t H, index_t W, inde
 namespace {
 
 constexpr index_t kGroups = 16;  // batch groups for weight-gradient partials (fixed, not per thread)
+// Below this many multiply-adds a convolution runs on one thread (forking would cost more). This only
+// decides who computes each work item, never what an item computes.
+constexpr double kParallelMacs = double(1 << 18);
+inline double conv_macs(const ConvGeom& g) { return double(g.N) * g.Co * g.Ci * g.KH * g.KW * g.Ho * g.Wo; }
 
 // The patch geometry of im2col: an image [C, H, W] seen through KH×KW windows (stride, padding,
 // dilation) at OH×OW positions. Column matrix: [C·KH·KW, OH·OW].
@@ -203,8 +207,10 @@ inline void group_range(index_t N, index_t G, index_t gi, index_t& begin, index_
 void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
   const Patch pt = conv_patch(g);
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W;
+  const bool big = conv_macs(g) > kParallelMacs;
+  (void)big;
   if (pt.identity()) {  // 1×1: out[n] = weight · inp[n] directly
-    CHOREO_OMP_FOR_IF(g.N > 1)
+    CHOREO_OMP_FOR_IF(g.N > 1 && big)
     for (index_t n = 0; n < g.N; ++n) {
       gemm(false, false, g.Co, P, CK, weight, inp + n * g.Ci * HW, out + n * g.Co * P, false);
       if (bias) add_bias(out + n * g.Co * P, bias, g.Co, P);
@@ -213,7 +219,7 @@ void conv2d_forward(real* out, const real* inp, const real* weight, const real* 
   }
   // One work item per (sample, chunk of output positions): each writes its own block of out.
   const index_t cp = chunk_positions(pt), chunks = (P + cp - 1) / cp;
-  CHOREO_OMP_FOR_IF(g.N * chunks > 1)
+  CHOREO_OMP_FOR_IF(g.N * chunks > 1 && big)
   for (index_t item = 0; item < g.N * chunks; ++item) {
     const index_t n = item / chunks, p0 = (item % chunks) * cp, p1 = std::min(P, p0 + cp);
     real* col = scratch(tl_col, CK * cp);  // [CK, p1 − p0]
@@ -235,7 +241,7 @@ void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, c
   const index_t G = std::min(g.N, kGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Co, CK] per-group weight gradients
   if (dinp || dweight) {
-    CHOREO_OMP_FOR_IF(G > 1)
+    CHOREO_OMP_FOR_IF(G > 1 && conv_macs(g) > kParallelMacs)
     for (index_t gi = 0; gi < G; ++gi) {
       index_t n0, n1;
       group_range(g.N, G, gi, n0, n1);
@@ -290,7 +296,7 @@ void conv_transpose2d_forward(real* out, const real* inp, const real* weight, co
   const Patch pt = transposed_patch(g);
   const index_t CK = g.Co * g.KH * g.KW, HW = g.H * g.W, P = g.Ho * g.Wo;
   const index_t cp = chunk_positions(pt), chunks = (HW + cp - 1) / cp;
-  CHOREO_OMP_FOR_IF(g.N > 1)
+  CHOREO_OMP_FOR_IF(g.N > 1 && conv_macs(g) > kParallelMacs)
   for (index_t n = 0; n < g.N; ++n) {
     real* o = out + n * g.Co * P;
     std::fill(o, o + g.Co * P, real(0));
@@ -313,7 +319,7 @@ void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const rea
   const index_t G = std::min(g.N, kGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Ci, CK]
   if (dinp || dweight) {
-    CHOREO_OMP_FOR_IF(G > 1)
+    CHOREO_OMP_FOR_IF(G > 1 && conv_macs(g) > kParallelMacs)
     for (index_t gi = 0; gi < G; ++gi) {
       index_t n0, n1;
       group_range(g.N, G, gi, n0, n1);

@@ -54,6 +54,7 @@ void gemm_ld(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, 
   const index_t tm = (M + kGemmTileM - 1) / kGemmTileM, tn = (Nc + kGemmTileN - 1) / kGemmTileN;
   const index_t tiles = tm * tn;
   const bool par = tiles > 1 && M * Nc * K > (index_t(1) << 18) && !in_parallel();
+  (void)par;  // unused without OpenMP
   CHOREO_OMP_FOR_IF(par)
   for (index_t t = 0; t < tiles; ++t) {
     const index_t m0 = (t / tn) * kGemmTileM, n0 = (t % tn) * kGemmTileN;
