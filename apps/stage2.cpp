@@ -93,12 +93,13 @@ void write_gap(Motion& m, int start, int gap_start, int gap_len, const float* jo
 namespace {
 
 // Runs both nets on N windows. joint_in [N, T, Pj], root_in [N, T, 7] with gaps already zeroed.
-void run_models(InpaintModels& models, const Tensor& joint_in, const Tensor& root_in, Tensor* joint_out, Tensor* root_out) {
+void run_models(InpaintModels& models, const Tensor& joint_in, const Tensor& root_in, const Tensor& joint_lin,
+                const Tensor& root_lin, Tensor* joint_out, Tensor* root_out) {
   NoGradGuard ng;
   models.joint->eval();
   models.root->eval();
-  *joint_out = models.joint->forward(joint_in);
-  *root_out = models.root->forward(root_in);
+  *joint_out = add(models.joint->forward(joint_in), joint_lin);
+  *root_out = add(models.root->forward(root_in), root_lin);
 }
 
 void zero_gap(Tensor& x) {
@@ -114,6 +115,17 @@ void fill_inputs(const Motion& m, int start, Tensor& joint, Tensor& root, index_
   motion_window(m, start, jw.data(), rw.data());
   std::copy(jw.begin(), jw.end(), joint.data() + n * kWindow * Pj);
   std::copy(rw.begin(), rw.end(), root.data() + n * kWindow * 7);
+}
+
+// The window's linear-blend baseline (gap slerped/lerped between its bounding frames): the nets
+// predict a residual on top of it, so an untrained or unsure net degrades to the baseline rather
+// than to noise. (The input they see is still the paper's: the gap zeroed.)
+void fill_linear(const Motion& m, int start, Tensor& joint, Tensor& root, index_t n) {
+  const int first = std::max(0, start), last = std::min(m.frames(), start + kWindow);
+  Motion w = m.slice(first, last - first);
+  const int gs = start + kGapStart - first;
+  if (gs >= 1 && gs + kGap < w.frames()) motion::blend_linear(w, gs, kGap);
+  fill_inputs(w, start - first, joint, root, n);
 }
 
 std::vector<float> row(const Tensor& t, index_t n) {
@@ -158,11 +170,15 @@ void inpaint_transitions(motion::StitchedDance& dance, InpaintModels& models) {
     throw std::runtime_error("inpainting model expects " + std::to_string(models.joint->options.params) +
                              " joint parameters, the skeleton has " + std::to_string(Pj));
   Tensor ji = Tensor::empty({N, kWindow, Pj}), ri = Tensor::empty({N, kWindow, 7});
-  for (index_t n = 0; n < N; ++n) fill_inputs(m, todo[static_cast<size_t>(n)]->gap_start - kGapStart, ji, ri, n);
+  Tensor jl = Tensor::empty({N, kWindow, Pj}), rl = Tensor::empty({N, kWindow, 7});
+  for (index_t n = 0; n < N; ++n) {
+    fill_inputs(m, todo[static_cast<size_t>(n)]->gap_start - kGapStart, ji, ri, n);
+    fill_linear(m, todo[static_cast<size_t>(n)]->gap_start - kGapStart, jl, rl, n);
+  }
   zero_gap(ji);
   zero_gap(ri);
   Tensor jo, ro;
-  run_models(models, ji, ri, &jo, &ro);
+  run_models(models, ji, ri, jl, rl, &jo, &ro);
   for (index_t n = 0; n < N; ++n) {
     const auto* tw = todo[static_cast<size_t>(n)];
     write_gap(m, tw->gap_start - kGapStart, tw->gap_start, kGap, row(jo, n).data(), row(ro, n).data());
@@ -180,11 +196,13 @@ InpaintReport evaluate_inpaint(InpaintModels& models, const std::vector<Motion>&
       Motion lin = m;
       motion::blend_linear(lin, gs, kGap);
       Tensor ji = Tensor::empty({1, kWindow, joint_params(m)}), ri = Tensor::empty({1, kWindow, 7});
+      Tensor jl = Tensor::empty({1, kWindow, joint_params(m)}), rl = Tensor::empty({1, kWindow, 7});
       fill_inputs(m, start, ji, ri, 0);
+      fill_linear(m, start, jl, rl, 0);
       zero_gap(ji);
       zero_gap(ri);
       Tensor jo, ro;
-      run_models(models, ji, ri, &jo, &ro);
+      run_models(models, ji, ri, jl, rl, &jo, &ro);
       Motion inp = m;
       write_gap(inp, start, gs, kGap, row(jo, 0).data(), row(ro, 0).data());
       double d, p;
@@ -227,6 +245,7 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
   const index_t B = opt.batch;
   Tensor jt = Tensor::empty({B, kWindow, Pj}), rt = Tensor::empty({B, kWindow, 7});
   Tensor ji = Tensor::empty({B, kWindow, Pj}), ri = Tensor::empty({B, kWindow, 7});
+  Tensor jl = Tensor::empty({B, kWindow, Pj}), rl = Tensor::empty({B, kWindow, 7});
   for (int step = 0; step < opt.steps; ++step) {
     for (index_t b = 0; b < B; ++b) {
       // A window start uniform over all valid starts of all motions.
@@ -234,6 +253,7 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
       size_t mi = 0;
       while (k >= usable[mi]->frames() - kWindow + 1) k -= usable[mi]->frames() - kWindow + 1, mi++;
       fill_inputs(*usable[mi], static_cast<int>(k), jt, rt, b);
+      fill_linear(*usable[mi], static_cast<int>(k), jl, rl, b);
     }
     ji.copy_from(jt);
     ri.copy_from(rt);
@@ -241,12 +261,12 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     zero_gap(ri);
     adam_j.zero_grad();
     adam_r.zero_grad();
-    Tensor pj = models.joint->forward(ji);
+    Tensor pj = add(models.joint->forward(ji), jl);
     Tensor lj = geodesic_loss(reshape(pj, Shape{B, kWindow, Pj / 4, 4}), reshape(jt, Shape{B, kWindow, Pj / 4, 4}),
                               Reduction::Mean);
     lj.backward();
     adam_j.step();
-    Tensor pr = models.root->forward(ri);
+    Tensor pr = add(models.root->forward(ri), rl);
     Tensor lr = l1_loss(pr, rt);
     lr.backward();
     adam_r.step();
