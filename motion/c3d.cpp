@@ -123,6 +123,14 @@ double units_to_mm(const std::string& units, const std::string& name) {
   throw std::runtime_error(name + ": unsupported POINT:UNITS '" + units + "' (mm, cm or m expected)");
 }
 
+// Counts stored as int16 are really unsigned (files past 32767 frames); floats are taken as they
+// are (NaN and negatives are caught by the callers' range checks).
+double count_value(const C3dParameter& p) {
+  const double v = p.number();
+  if (p.type == 2) return static_cast<std::uint16_t>(static_cast<std::int16_t>(v));
+  return std::isfinite(v) ? v : -1;
+}
+
 }  // namespace
 
 int C3dParameter::count() const {
@@ -199,13 +207,17 @@ C3dFile parse_c3d(const std::uint8_t* bytes, size_t size, const std::string& nam
   c.rate_hz = b.f32(20, "header");
 
   if (const C3dParameter* p = param("POINT:USED")) {
-    int used = static_cast<int>(p->type == 2 ? static_cast<std::uint16_t>(p->number()) : p->number());
+    const double used = count_value(*p);
     if (used != npoints)
-      b.fail("POINT:USED (" + std::to_string(used) + ") disagrees with the header's point count (" + std::to_string(npoints) + ")");
+      b.fail("POINT:USED (" + std::to_string(static_cast<long long>(used)) + ") disagrees with the header's point count (" + std::to_string(npoints) + ")");
   }
   if (const C3dParameter* p = param("POINT:SCALE")) c.scale = p->number();
   if (const C3dParameter* p = param("POINT:RATE")) c.rate_hz = p->number();
-  if (const C3dParameter* p = param("POINT:DATA_START")) data_block = static_cast<std::uint16_t>(p->number());
+  if (const C3dParameter* p = param("POINT:DATA_START")) {
+    const double v = count_value(*p);
+    if (v < 1 || v > 65535) b.fail("invalid POINT:DATA_START " + std::to_string(v));
+    data_block = static_cast<size_t>(v);
+  }
   if (const C3dParameter* p = param("POINT:UNITS")) {
     auto s = p->strings();
     if (!s.empty()) c.units = s[0];
@@ -216,7 +228,7 @@ C3dFile parse_c3d(const std::uint8_t* bytes, size_t size, const std::string& nam
 
   long frames = static_cast<long>(last_frame) - static_cast<long>(c.first_frame) + 1;
   if (const C3dParameter* p = param("POINT:FRAMES")) {  // files past 65535 frames store it as float
-    double f = p->type == 2 ? static_cast<std::uint16_t>(p->number()) : p->number();
+    const double f = count_value(*p);
     if (std::isfinite(f) && f > frames && f < 1e9) frames = static_cast<long>(f);
   }
   if (frames < 0) b.fail("invalid frame range " + std::to_string(c.first_frame) + ".." + std::to_string(last_frame));

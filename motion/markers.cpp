@@ -116,8 +116,19 @@ int reject_spikes_pass(MarkerData& d, int h, double spike_mm) {
       }
       if ((d.at(f, m) - med).norm() > spike_mm) bad[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] = 1;
     }
-  for (size_t i = 0; i < bad.size(); ++i)
-    if (bad[i]) { d.seen[i] = 0; ++rejected; }
+  for (int m = 0; m < kMarkerCount; ++m) {
+    // Never drop every sample of a marker: if nothing would remain, the marker is left as it is.
+    bool keeps_one = false;
+    for (int f = 0; f < F && !keeps_one; ++f) {
+      const size_t i = static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m);
+      keeps_one = d.seen[i] && !bad[i];
+    }
+    if (!keeps_one) continue;
+    for (int f = 0; f < F; ++f) {
+      const size_t i = static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m);
+      if (bad[i] && d.seen[i]) { d.seen[i] = 0; ++rejected; }
+    }
+  }
   return rejected;
 }
 }  // namespace
@@ -181,6 +192,11 @@ std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
       if (all_cluster) rep.filled_by = "rigid cluster";
       reports.push_back(rep);
     }
+  }
+  for (int m = 0; m < kMarkerCount; ++m) {
+    bool any = false;
+    for (int f = 0; f < F && !any; ++f) any = ok(f, m);
+    if (!any) throw std::runtime_error("marker " + marker_names()[static_cast<size_t>(m)] + " is missing in every frame");
   }
   // Pass 2: remaining holes: short ones by cubic Hermite (Catmull-Rom tangents) between the bounding frames,
   // holding the nearest value at the ends of the capture.

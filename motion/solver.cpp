@@ -90,7 +90,13 @@ SolvedCapture solve_markers(MarkerData markers, const SolveOptions& opt) {
 
 SolvedCapture solve_c3d(const std::string& path, const SolveOptions& opt) {
   const C3dFile c = read_c3d(path);
-  SolvedCapture s = solve_markers(extract_markers(c), opt);
+  MarkerData markers = extract_markers(c);
+  SolvedCapture s;
+  try {
+    s = solve_markers(std::move(markers), opt);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
   s.path = path;
   return s;
 }
