@@ -160,3 +160,20 @@ TEST_CASE("mocap cli: stitch a dance from the shipped pack onto beats; kinematic
   write(dir + "/bad.bvh", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n");
   CHECK_THROWS_WITH(choreo::motion::read_bvh(dir + "/bad.bvh"), Catch::Contains("bad.bvh: line"));
 }
+
+TEST_CASE("mocap cli: exported BVH imports in Blender headless with all bones and frames (real data)") {
+  std::string log;
+  if (run_command("blender --version", &log) != 0)
+    FAIL("Blender is not installed (scripts/setup.sh installs it: apt-get install blender)");
+  const std::string dir = make_temp_dir("blender"), out = dir + "/clip.bvh";
+  REQUIRE(run_command(choreo_binary() + " mocap convert " + q(shared_path("choreonet/raw_c3d/14.c3d")) + " -o " + q(out) +
+                          " --start 2000 --end 2160",
+                      &log) == 0);
+  const std::string script = choreo::test::source_dir() + "/tools/blender_import_bvh.py";
+  const int rc = run_command("blender -b --factory-startup --python-exit-code 1 --python " + q(script) + " -- " + q(out) + " 21 160", &log);
+  INFO(log);
+  CHECK(rc == 0);
+  CHECK(log.find("blender-bvh: ok") != std::string::npos);
+  // A wrong expectation must fail: the check can fail.
+  CHECK(run_command("blender -b --factory-startup --python-exit-code 1 --python " + q(script) + " -- " + q(out) + " 22 160", &log) != 0);
+}
