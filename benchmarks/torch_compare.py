@@ -1,0 +1,424 @@
+#!/usr/bin/python3
+"""choreo vs PyTorch on CPU, side by side in one invocation, as a table of ratios choreo/PyTorch.
+
+For each thread count (default 1 and 2) this runs the PyTorch versions of choreo's benchmark cases in a
+worker subprocess, then `choreo bench --threads N --json ...`, and prints median times and the ratio
+choreo_median / torch_median per case (< 1 means choreo is faster).
+
+The PyTorch models here mirror choreo's own modules (nn/inpaint_net.h, nn/cau_predictor.h, core/ops.h):
+same layers, shapes, losses (choreo's geodesic loss is 2·atan2(|v|, |w|) of the relative quaternion,
+summed), optimizers and hyper-parameters, and the same timing method as choreo's harness: warm-up,
+then >= --min-reps repetitions and >= --min-seconds, median and min wall time.
+
+PyTorch's BLAS: Debian's default libblas.so.3 is the reference BLAS; this script re-executes itself with
+LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-openmp (libopenblas0-openmp) unless --blas default,
+and reports which BLAS library is really mapped into the worker.
+
+Usage:
+  /usr/bin/python3 benchmarks/torch_compare.py [--choreo build/choreo] [--threads 1,2] [--quick]
+        [--case SUBSTR] [--json-out FILE] [--no-wait] [--blas openblas|default]
+"""
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+OPENBLAS_DIR = "/usr/lib/x86_64-linux-gnu/openblas-openmp"
+
+
+# ---- shared machine: wait until the others are quiet ------------------------------------------------
+def _machine_busy_s():
+    with open("/proc/stat") as f:
+        v = f.readline().split()
+    return (int(v[1]) + int(v[2]) + int(v[3]) + int(v[6]) + int(v[7])) / os.sysconf("SC_CLK_TCK")
+
+
+def _own_cpu_s():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    c = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime + c.ru_utime + c.ru_stime
+
+
+def wait_for_quiet(max_wait_s, window_s=2.0, thresh=0.25):
+    """Waits until other processes use < thresh CPUs over window_s (or max_wait_s passed)."""
+    t_start = time.perf_counter()
+    while True:
+        b0, o0, t0 = _machine_busy_s(), _own_cpu_s(), time.perf_counter()
+        time.sleep(window_s)
+        foreign = max(0.0, (_machine_busy_s() - b0) - (_own_cpu_s() - o0)) / (time.perf_counter() - t0)
+        if foreign < thresh or time.perf_counter() - t_start > max_wait_s:
+            return {"waited_s": round(time.perf_counter() - t_start, 1), "foreign_cpus": round(foreign, 2)}
+
+
+# ---- the PyTorch worker -------------------------------------------------------------------------------
+def worker(args):
+    import torch
+    import torch.nn as nn
+    import torch.nn.functional as F
+
+    torch.set_num_threads(args.threads)
+    try:
+        torch.set_num_interop_threads(1)
+    except RuntimeError:
+        pass
+    torch.manual_seed(0)
+
+    def bench(fn, warmup=2):
+        for _ in range(warmup):
+            fn()
+        ts = []
+        start = time.perf_counter()
+        while len(ts) < args.min_reps or time.perf_counter() - start < args.min_seconds:
+            t0 = time.perf_counter()
+            fn()
+            ts.append((time.perf_counter() - t0) * 1e3)
+            if len(ts) >= 1000:
+                break
+        return {"reps": len(ts), "median_ms": statistics.median(ts), "min_ms": min(ts)}
+
+    # -- the networks, mirroring nn/inpaint_net.h and nn/cau_predictor.h
+    def conv1d_stack(cin, cout, hidden=128, n=6, k=3):
+        chans = [cin] + [hidden] * (n - 1) + [cout]
+        layers = []
+        for i, (a, b) in enumerate(zip(chans[:-1], chans[1:])):
+            layers.append(nn.Conv1d(a, b, k, padding=k // 2))
+            if i < n - 1:
+                layers.append(nn.ReLU())
+        return nn.Sequential(*layers)
+
+    def double_conv(cin, cout):
+        return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1), nn.ReLU(),
+                             nn.Conv2d(cout, cout, 3, padding=1), nn.ReLU())
+
+    class UNet(nn.Module):
+        def __init__(self, chans, bott):
+            super().__init__()
+            self.downs = nn.ModuleList()
+            cin = 1
+            for c in chans:
+                self.downs.append(double_conv(cin, c))
+                cin = c
+            self.pool = nn.MaxPool2d(2)
+            self.bottleneck = double_conv(cin, bott)
+            self.ups, self.up_convs = nn.ModuleList(), nn.ModuleList()
+            cin = bott
+            for c in reversed(chans):
+                self.ups.append(nn.ConvTranspose2d(cin, c, 2, stride=2))
+                self.up_convs.append(double_conv(2 * c, c))
+                cin = c
+            self.head = nn.Conv2d(chans[0], 1, 1)
+
+        def forward(self, x):
+            skips = []
+            for d in self.downs:
+                x = d(x)
+                skips.append(x)
+                x = self.pool(x)
+            x = self.bottleneck(x)
+            for up, uc, s in zip(self.ups, self.up_convs, reversed(skips)):
+                x = uc(torch.cat([up(x), s], dim=1))
+            return self.head(x)
+
+    class InpaintNet(nn.Module):
+        def __init__(self, P, plan):
+            super().__init__()
+            self.frame_enc = conv1d_stack(P, 84)
+            self.unet = UNet((32, 32, 32, 32), 32) if plan == "flat32" else UNet((32, 64, 128, 256), 256)
+            self.frame_dec = conv1d_stack(84, P)
+
+        def forward(self, x):  # [N, 192, P]
+            h = self.frame_enc(x.transpose(1, 2))
+            img = F.pad(h.transpose(1, 2).unsqueeze(1), (6, 6))
+            img = self.unet(img)[..., 6:90]
+            return self.frame_dec(img.squeeze(1).transpose(1, 2)).transpose(1, 2)
+
+    def geodesic(pred, target):  # [..., 4] each; choreo's formulation (core/ops.h geodesic_loss)
+        q = pred / pred.norm(dim=-1, keepdim=True)
+        w = q[..., 0] * target[..., 0] + (q[..., 1:] * target[..., 1:]).sum(-1)
+        v = q[..., :1] * target[..., 1:] - target[..., :1] * q[..., 1:] - torch.linalg.cross(q[..., 1:], target[..., 1:])
+        return (2 * torch.atan2(v.norm(dim=-1), w.abs())).sum()
+
+    def motion_batch(N, P, gen):
+        gt = torch.randn(N, 192, P, generator=gen)
+        if P == 96:
+            gt = F.normalize(gt.view(N, 192, 24, 4), dim=-1).view(N, 192, 96)
+        else:
+            gt = torch.cat([gt[..., :3] * 0.1, F.normalize(gt[..., 3:], dim=-1)], dim=-1)
+        x = gt.clone()
+        x[:, 64:128] = 0
+        return x, gt
+
+    class CAUPredictor(nn.Module):
+        def __init__(self):
+            super().__init__()
+            layers, cin = [], 14
+            for c in (32, 32, 64, 64, 64):
+                layers += [nn.Conv1d(cin, c, 5, stride=2, padding=2), nn.ReLU()]
+                cin = c
+            self.enc = nn.Sequential(*layers)
+            self.enc_mlp = nn.Sequential(nn.Linear(64 * 32, 64), nn.ReLU())
+            self.emb = nn.Embedding(167, 128)
+            self.fuse = nn.Sequential(nn.Linear(192, 192), nn.ReLU())
+            self.gru = nn.GRU(192, 64, batch_first=True)
+            self.out = nn.Linear(64, 167)
+
+        def encode(self, w):  # [N, 14, 1000] -> [N, 64]
+            return self.enc_mlp(self.enc(w).flatten(1))
+
+        def forward(self, windows, y_prev):
+            B, T = y_prev.shape
+            m = self.encode(windows.reshape(B * T, 14, 1000)).view(B, T, -1)
+            h, _ = self.gru(self.fuse(torch.cat([m, self.emb(y_prev)], dim=-1)))
+            return F.log_softmax(self.out(h), dim=-1)
+
+        def step(self, m_t, y, h):
+            o, h = self.gru(self.fuse(torch.cat([m_t, self.emb(y)], dim=-1)).unsqueeze(1), h)
+            return F.log_softmax(self.out(o[:, 0]), dim=-1), h
+
+    # -- the cases (names as in `choreo bench --list`)
+    cases = {}
+
+    def micro(name, mod, x_shape, bwd):
+        x = torch.randn(*x_shape, requires_grad=bwd)
+        with torch.no_grad():
+            y = mod(x)
+            y = y[0] if isinstance(y, tuple) else y
+        g = torch.randn_like(y)
+
+        def fwd():
+            with torch.no_grad():
+                mod(x)
+
+        def fwd_bwd():
+            x.grad = None
+            for p in mod.parameters():
+                p.grad = None
+            y = mod(x)
+            y = y[0] if isinstance(y, tuple) else y
+            y.backward(g)
+
+        cases[name] = fwd_bwd if bwd else fwd
+
+    for bwd in (False, True):
+        sfx = "_fwd_bwd" if bwd else "_fwd"
+        micro("conv2d" + sfx, nn.Conv2d(32, 32, 3, padding=1), (48, 32, 192, 96), bwd)
+        micro("conv_transpose2d" + sfx, nn.ConvTranspose2d(32, 32, 2, stride=2), (48, 32, 96, 48), bwd)
+        micro("max_pool2d" + sfx, nn.MaxPool2d(2), (48, 32, 192, 96), bwd)
+        micro("conv1d" + sfx, nn.Conv1d(64, 64, 5, padding=2), (8, 64, 1000), bwd)
+        micro("gru" + sfx, nn.GRU(192, 64, batch_first=True), (8, 60, 192), bwd)
+
+    pred = torch.randn(48, 192, 24, 4, requires_grad=True)
+    target = F.normalize(torch.randn(48, 192, 24, 4), dim=-1)
+
+    def geo():
+        pred.grad = None
+        geodesic(pred, target).backward()
+
+    cases["geodesic_fwd_bwd"] = geo
+
+    def add_inpaint(part, plan):
+        P = 96 if part == "joint" else 7
+        tag = "inpaint_" + part + ("" if plan == "flat32" else "_unet256")
+        gen = torch.Generator().manual_seed(0)
+
+        def make_train():
+            model = InpaintNet(P, plan).train()
+            x, gt = motion_batch(48, P, gen)
+            opt = torch.optim.Adam(model.parameters(), lr=1e-3)
+            gtq = gt.view(48, 192, 24, 4)
+
+            def step():
+                opt.zero_grad(set_to_none=False)
+                out = model(x)
+                loss = geodesic(out.view(48, 192, 24, 4), gtq) if P == 96 else F.l1_loss(out, gt)
+                loss.backward()
+                opt.step()
+            return step
+
+        cases[tag + "_train"] = ("lazy", make_train)
+        for N in (1, 48):
+            def make_infer(N=N):
+                model = InpaintNet(P, plan).eval()
+                x, _ = motion_batch(N, P, gen)
+
+                def fwd():
+                    with torch.no_grad():
+                        model(x)
+                return fwd
+            cases[f"{tag}_infer_b{N}"] = ("lazy", make_infer)
+
+    for plan in ("flat32", "32-64-128-256"):
+        for part in ("joint", "root"):
+            add_inpaint(part, plan)
+
+    def make_cau_train():
+        model = CAUPredictor().train()
+        windows = torch.randn(8, 60, 14, 1000)
+        tgt = torch.randint(0, 167, (8, 60))
+        y_prev = torch.cat([torch.full((8, 1), 164), tgt[:, :-1]], dim=1)
+        opt = torch.optim.RMSprop(model.parameters(), lr=1e-3)
+
+        def step():
+            opt.zero_grad(set_to_none=False)
+            loss = F.nll_loss(model(windows, y_prev).reshape(480, 167), tgt.reshape(480))
+            loss.backward()
+            opt.step()
+        return step
+
+    def make_cau_infer():
+        model = CAUPredictor().eval()
+        windows = torch.randn(60, 1, 14, 1000)
+
+        def infer():
+            with torch.no_grad():
+                y, h = torch.tensor([164]), None
+                for t in range(60):
+                    logp, h = model.step(model.encode(windows[t]), y, h)
+                    y = logp.argmax(-1)
+        return infer
+
+    cases["cau_train"] = ("lazy", make_cau_train)
+    cases["cau_infer_b1"] = ("lazy", make_cau_infer)
+
+    results = {}
+    for name, fn in cases.items():
+        if args.case and args.case not in name:
+            continue
+        if args.quick and ("unet256" in name or name.endswith("_fwd") and name != "conv2d_fwd"):
+            continue
+        if isinstance(fn, tuple):
+            fn = fn[1]()
+        results[name] = bench(fn)
+        results[name]["threads"] = args.threads
+        print(f"  torch {name:32s} {results[name]['median_ms']:10.3f} ms", file=sys.stderr, flush=True)
+
+    # which BLAS is really mapped (after the work, so a lazily loaded BLAS has been loaded)
+    with open("/proc/self/maps") as f:
+        libs = sorted({os.path.realpath(l.split()[-1]) for l in f if "blas" in l and ".so" in l and "/" in l})
+    env = {"torch": torch.__version__, "threads": torch.get_num_threads(), "blas_libs_mapped": libs,
+           "mkldnn": torch.backends.mkldnn.is_available(), "LD_LIBRARY_PATH": os.environ.get("LD_LIBRARY_PATH")}
+    if any("openblas" in p for p in libs):
+        try:
+            import ctypes
+            lib = ctypes.CDLL("libopenblas.so.0")
+            lib.openblas_get_corename.restype = ctypes.c_char_p
+            lib.openblas_get_config.restype = ctypes.c_char_p
+            env["openblas_core"] = lib.openblas_get_corename().decode()
+            env["openblas_config"] = lib.openblas_get_config().decode()
+        except OSError as e:
+            env["openblas_core"] = repr(e)
+    print(json.dumps({"env": env, "cases": results}))
+
+
+# ---- the driver -----------------------------------------------------------------------------------------
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--choreo", default=os.path.join(REPO, "build", "choreo"), help="the choreo binary")
+    ap.add_argument("--threads", default="1,2", help="comma-separated thread counts")
+    ap.add_argument("--quick", action="store_true", help="fewer cases (no 32-64-128-256 plan, fwd-only micro "
+                    "cases only for conv2d), 0.3 s / 3 reps per case")
+    ap.add_argument("--case", default="", help="only cases whose name contains this")
+    ap.add_argument("--min-seconds", type=float, default=None)
+    ap.add_argument("--min-reps", type=int, default=None)
+    ap.add_argument("--json-out", default=None, help="write everything measured here")
+    ap.add_argument("--no-wait", action="store_true", help="do not wait for the machine to be quiet")
+    ap.add_argument("--max-wait", type=float, default=120, help="seconds to wait for quiet before each run")
+    ap.add_argument("--blas", choices=["openblas", "default"], default="openblas")
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--threads-one", type=int, default=1, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.min_seconds is None:
+        args.min_seconds = 0.3 if args.quick else 1.0
+    if args.min_reps is None:
+        args.min_reps = 3 if args.quick else 10
+
+    if args.worker:
+        args.threads = args.threads_one
+        return worker(args)
+
+    if not os.path.exists(args.choreo):
+        sys.exit(f"torch_compare: {args.choreo}: no such file (build choreo first, or pass --choreo PATH)")
+    env = dict(os.environ)
+    if args.blas == "openblas":
+        if not os.path.isdir(OPENBLAS_DIR):
+            sys.exit(f"torch_compare: {OPENBLAS_DIR} missing: apt-get install libopenblas0-openmp (or --blas default)")
+        env["LD_LIBRARY_PATH"] = OPENBLAS_DIR + (":" + env["LD_LIBRARY_PATH"] if env.get("LD_LIBRARY_PATH") else "")
+
+    threads = [int(t) for t in args.threads.split(",") if t]
+    report = {"torch": {}, "choreo": {}, "quiet": {}}
+    for n in threads:
+        cmd = [sys.executable, os.path.abspath(__file__), "--worker", "--threads-one", str(n),
+               "--min-seconds", str(args.min_seconds), "--min-reps", str(args.min_reps), "--case", args.case]
+        if args.quick:
+            cmd.append("--quick")
+        wenv = dict(env, OMP_NUM_THREADS=str(n))
+        q = None if args.no_wait else wait_for_quiet(args.max_wait)
+        print(f"[{n} thread(s)] PyTorch ... (quiet check: {q})", file=sys.stderr, flush=True)
+        out = subprocess.run(cmd, env=wenv, stdout=subprocess.PIPE, check=True, text=True).stdout
+        report["torch"][n] = json.loads(out.strip().splitlines()[-1])
+        report["quiet"][f"torch_{n}"] = q
+
+        with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as tf:
+            jpath = tf.name
+        ccmd = [args.choreo, "bench", "--threads", str(n), "--json", jpath, "--min-seconds", str(args.min_seconds),
+                "--min-reps", str(args.min_reps)]
+        if args.case:
+            ccmd += ["--case", args.case]
+        if args.quick:
+            ccmd += ["--skip", "unet256"]
+        q = None if args.no_wait else wait_for_quiet(args.max_wait)
+        print(f"[{n} thread(s)] choreo bench ... (quiet check: {q})", file=sys.stderr, flush=True)
+        rc = subprocess.run(ccmd, env=dict(os.environ, OMP_NUM_THREADS=str(n)), stdout=sys.stderr).returncode
+        with open(jpath) as f:
+            report["choreo"][n] = json.load(f)
+        os.unlink(jpath)
+        report["quiet"][f"choreo_{n}"] = q
+        if rc != 0:
+            print(f"torch_compare: choreo bench exited {rc} (a case failed validation)", file=sys.stderr)
+
+    # ---- the table
+    t_env = next(iter(report["torch"].values()))["env"]
+    print(f"PyTorch {t_env['torch']}, BLAS mapped: {', '.join(t_env['blas_libs_mapped']) or 'none'}"
+          + (f" (OpenBLAS core {t_env.get('openblas_core')})" if "openblas_core" in t_env else "")
+          + f", mkldnn {t_env['mkldnn']}")
+    for n in threads:
+        print(f"choreo FP32 FMA peak at {n} thread(s): {report['choreo'][n]['fma_peak_gflops']:.1f} GFLOP/s")
+    print()
+    hdr = f"{'case':32s}" + "".join(f" {'torch_ms@' + str(n):>12s} {'choreo_ms@' + str(n):>12s} {'ratio@' + str(n):>8s}"
+                                      for n in threads) + "  choreo check"
+    print(hdr)
+    print("-" * len(hdr))
+    names = [c["name"] for c in report["choreo"][threads[0]]["cases"]]
+    rows = []
+    for name in names:
+        tname = name.replace("_direct", "")
+        line = f"{name:32s}"
+        check = ""
+        row = {"case": name}
+        for n in threads:
+            cc = {c["name"]: c for c in report["choreo"][n]["cases"]}.get(name)
+            tc = report["torch"][n]["cases"].get(tname)
+            cm = cc["median_ms"] if cc and cc["validation"] == "ok" else None
+            tm = tc["median_ms"] if tc else None
+            ratio = cm / tm if cm and tm else None
+            check = cc["validation"] if cc else "missing"
+            line += (f" {tm:12.3f}" if tm else f" {'-':>12s}") + (f" {cm:12.3f}" if cm else f" {'-':>12s}") + \
+                    (f" {ratio:8.2f}" if ratio else f" {'-':>8s}")
+            row[f"torch_ms_{n}"], row[f"choreo_ms_{n}"], row[f"ratio_{n}"] = tm, cm, ratio
+        print(line + "  " + check)
+        rows.append(row)
+    report["table"] = rows
+    if args.json_out:
+        with open(args.json_out, "w") as f:
+            json.dump(report, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,316 @@
+// Direct AVX-512 convolution for stride-1 "same" convs (see kernels_direct.h; strategy in
+// docs/performance.md). NCHW throughout; vectors run along W (16 floats), so the register tile is
+// COB output channels × NV vectors of one output row, fed by broadcast weights and unaligned loads
+// from a zero-padded copy of the input rows (no masks in the hot loop, no im2col buffer).
+//
+// Dims: N batch, Ci/Co channels, H×W image (Ho = H, Wo = W), KH×KW kernel, ph/pw padding,
+// Wp padded row pitch, NV vectors per register tile, COB output channels per register tile.
+#include "core/kernels_direct.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/ops_util.h"
+
+#define CHOREO_DIRECT_IS_float 1
+#define CHOREO_DIRECT_IS_double 0
+#define CHOREO_DIRECT_CAT2(a, b) a##b
+#define CHOREO_DIRECT_CAT(a, b) CHOREO_DIRECT_CAT2(a, b)
+#if defined(__AVX512F__) && CHOREO_DIRECT_CAT(CHOREO_DIRECT_IS_, CHOREO_REAL)
+#define CHOREO_HAVE_DIRECT 1
+#include <immintrin.h>
+#else
+#define CHOREO_HAVE_DIRECT 0
+#endif
+
+namespace choreo::kernels {
+
+#if CHOREO_HAVE_DIRECT
+namespace {
+
+constexpr index_t kRowBand = 16;  // forward: output rows per work item
+constexpr index_t kDwBand = 4;    // weight gradient: output rows per pass (their input rows stay in L1/L2)
+constexpr index_t kGroups = 16;   // batch groups for weight-gradient partials (a function of N only)
+constexpr int kMaxNV = 6;         // vectors per register tile (6 × 16 = 96 columns)
+
+// Per-thread scratch that only grows: no allocation in the steady state.
+thread_local Buffer tl_pad, tl_acc, tl_wpack, tl_partial;
+float* grow(Buffer& b, index_t n) {
+  if (b.size() < n) b = Buffer(n);
+  return b.data();
+}
+
+// Loads a vector once into a register: without this, GCC folds the load into every FMA that uses
+// it (one memory operand per FMA), which makes the tile load-bound instead of FMA-bound.
+inline void keep_in_register(__m512& v) { asm volatile("" : "+v"(v)); }
+
+inline index_t padded_pitch(index_t W) { return (W + 15) / 16 * 16 + 16; }
+inline __mmask16 tail_mask(index_t W) {
+  const int r = static_cast<int>(W % 16);
+  return r == 0 ? __mmask16(0xFFFF) : __mmask16((1u << r) - 1);
+}
+
+// xp [C, rows, Wp]: padded row r holds input row r0 + r (zeros outside [0, H)), padded column c holds
+// input column c − pw (zeros outside [0, W)).
+void pad_band(const float* x, index_t C, index_t H, index_t W, index_t r0, index_t rows, int pw, index_t Wp,
+              float* xp) {
+  for (index_t c = 0; c < C; ++c)
+    for (index_t r = 0; r < rows; ++r) {
+      float* d = xp + (c * rows + r) * Wp;
+      const index_t ih = r0 + r;
+      if (ih < 0 || ih >= H) {
+        std::memset(d, 0, sizeof(float) * static_cast<size_t>(Wp));
+        continue;
+      }
+      std::memset(d, 0, sizeof(float) * static_cast<size_t>(pw));
+      std::memcpy(d + pw, x + (c * H + ih) * W, sizeof(float) * static_cast<size_t>(W));
+      std::memset(d + pw + W, 0, sizeof(float) * static_cast<size_t>(Wp - pw - W));
+    }
+}
+
+// ---- forward tile: out[co0 .. co0+COB)[row][w0 .. w0+16·NV) -----------------------------------------
+// xr0: padded band at column w0, local row `lo` of the output band; wp: weights packed
+// [Ci, KH, KW, Co]. Taps are summed in (ci, kh, kw) order onto the bias (or onto out when accumulating).
+template <int COB, int NV>
+inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wp,
+                     index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias,
+                     bool accumulate) {
+  __m512 acc[COB][NV];
+  for (int c = 0; c < COB; ++c)
+    for (int j = 0; j < NV; ++j) {
+      if (accumulate) {
+        const float* o = out + c * oplane + 16 * j;
+        acc[c][j] = j == NV - 1 ? _mm512_maskz_loadu_ps(tail, o) : _mm512_loadu_ps(o);
+      } else {
+        acc[c][j] = _mm512_set1_ps(bias ? bias[co0 + c] : 0.0f);
+      }
+    }
+  for (index_t ci = 0; ci < Ci; ++ci)
+    for (int kh = 0; kh < KH; ++kh) {
+      const float* xr = xr0 + (ci * rows + kh) * Wp;
+      const float* wk = wp + (ci * KH + kh) * KW * Co + co0;
+      for (int kw = 0; kw < KW; ++kw) {
+        __m512 xv[NV];
+        for (int j = 0; j < NV; ++j) {
+          xv[j] = _mm512_loadu_ps(xr + 16 * j + kw);
+          keep_in_register(xv[j]);
+        }
+        for (int c = 0; c < COB; ++c) {
+          const __m512 b = _mm512_set1_ps(wk[kw * Co + c]);
+          for (int j = 0; j < NV; ++j) acc[c][j] = _mm512_fmadd_ps(xv[j], b, acc[c][j]);
+        }
+      }
+    }
+  for (int c = 0; c < COB; ++c)
+    for (int j = 0; j < NV; ++j) {
+      float* o = out + c * oplane + 16 * j;
+      if (j == NV - 1) _mm512_mask_storeu_ps(o, tail, acc[c][j]);
+      else _mm512_storeu_ps(o, acc[c][j]);
+    }
+}
+
+template <int COB>
+void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wp,
+                 index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias, bool acc) {
+  switch (nv) {
+    case 1: return fwd_tile<COB, 1>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
+    case 2: return fwd_tile<COB, 2>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
+    case 3: return fwd_tile<COB, 3>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
+    case 4: return fwd_tile<COB, 4>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
+    case 5: return fwd_tile<COB, 5>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
+    default: return fwd_tile<COB, 6>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
+  }
+}
+
+// out [N, Co, H, W] (=|+=) conv(in [N, Ci, H, W], packed weights wp [Ci, KH, KW, Co]) + bias.
+// One work item per (sample, band of kRowBand output rows); each owns its block of out.
+void direct_conv(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
+                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate) {
+  const index_t Wp = padded_pitch(W), nvt = (W + 15) / 16, nbands = (H + kRowBand - 1) / kRowBand;
+  const index_t items = N * nbands, plane = H * W;
+  const __mmask16 tail = tail_mask(W);
+  CHOREO_OMP_FOR_IF(items > 1)
+  for (index_t item = 0; item < items; ++item) {
+    const index_t n = item / nbands, oh0 = (item % nbands) * kRowBand, oh1 = std::min(H, oh0 + kRowBand);
+    const index_t rows = oh1 - oh0 + KH - 1;
+    float* xp = grow(tl_pad, Ci * rows * Wp);
+    pad_band(in + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
+    for (index_t oh = oh0; oh < oh1; ++oh)
+      for (index_t v0 = 0; v0 < nvt; v0 += kMaxNV) {
+        const int nv = static_cast<int>(std::min<index_t>(kMaxNV, nvt - v0));
+        const __mmask16 tm = v0 + nv == nvt ? tail : __mmask16(0xFFFF);
+        const float* xr0 = xp + (oh - oh0) * Wp + 16 * v0;
+        float* o = out + n * Co * plane + oh * W + 16 * v0;
+        const index_t cob = nv >= 4 ? 4 : 8;
+        index_t co0 = 0;
+        for (; co0 + cob <= Co; co0 += cob) {
+          if (cob == 4) fwd_tile_nv<4>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+          else fwd_tile_nv<8>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+        }
+        for (; co0 < Co; ++co0)
+          fwd_tile_nv<1>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+      }
+  }
+}
+
+// ---- weight gradient ------------------------------------------------------------------------------
+// acc (per-lane partial sums, layout [Co, Ci, KH, KW, 16]) for channels co0.., input channel ci, row kh:
+// += Σ over nrows output rows and column vectors [j0, j1) of dout[co] · x shifted by (kh, kw).
+// MASKED: the one partial vector at the end of a row (dout loaded with `tail`, zero beyond W). The
+// unmasked version lets GCC fold the dout loads into the FMAs; forcing them into registers (asm or
+// masks) makes it keep a memory copy of the accumulators in sync instead, which is far slower.
+template <int COB, int KW, bool MASKED>
+inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t Wp, const float* d0, index_t oplane,
+                    index_t W, index_t nrows, index_t j0, index_t j1, __mmask16 tail) {
+  __m512 a[COB][KW];
+  for (int c = 0; c < COB; ++c)
+    for (int k = 0; k < KW; ++k) a[c][k] = _mm512_setzero_ps();
+  for (index_t r = 0; r < nrows; ++r) {
+    const float* xr = xr0 + r * Wp;
+    const float* dr = d0 + r * W;
+    for (index_t j = j0; j < j1; ++j) {
+      __m512 xv[KW];
+      for (int k = 0; k < KW; ++k) xv[k] = _mm512_loadu_ps(xr + 16 * j + k);
+      for (int c = 0; c < COB; ++c) {
+        const float* dp = dr + c * oplane + 16 * j;
+        const __m512 d = MASKED ? _mm512_maskz_loadu_ps(tail, dp) : _mm512_loadu_ps(dp);
+        for (int k = 0; k < KW; ++k) a[c][k] = _mm512_fmadd_ps(d, xv[k], a[c][k]);
+      }
+    }
+  }
+  for (int c = 0; c < COB; ++c)
+    for (int k = 0; k < KW; ++k) {
+      float* p = accp + c * cstride + 16 * k;
+      _mm512_storeu_ps(p, _mm512_add_ps(_mm512_loadu_ps(p), a[c][k]));
+    }
+}
+
+template <int COB, int KW>
+inline void dw_block(float* accp, index_t cstride, const float* xr0, index_t Wp, const float* d0, index_t oplane,
+                     index_t W, index_t nrows, __mmask16 tail) {
+  const index_t full = W / 16;
+  if (full > 0) dw_pass<COB, KW, false>(accp, cstride, xr0, Wp, d0, oplane, W, nrows, 0, full, tail);
+  if (W % 16) dw_pass<COB, KW, true>(accp, cstride, xr0, Wp, d0, oplane, W, nrows, full, full + 1, tail);
+}
+
+template <int KW>
+void dw_channels(float* acc, index_t Ci, index_t KH, index_t ci, index_t kh, index_t Co, const float* xr0, index_t Wp,
+                 const float* d0, index_t oplane, index_t W, index_t nrows, index_t nvt, __mmask16 tail) {
+  constexpr int COB = KW == 1 ? 16 : KW == 3 ? 8 : KW == 5 ? 4 : 3;
+  const index_t cstride = Ci * KH * KW * 16;
+  float* base = acc + (ci * KH + kh) * KW * 16;
+  index_t co0 = 0;
+  for (; co0 + COB <= Co; co0 += COB)
+    dw_block<COB, KW>(base + co0 * cstride, cstride, xr0, Wp, d0 + co0 * oplane, oplane, W, nrows, tail);
+  for (; co0 < Co; ++co0)
+    dw_block<1, KW>(base + co0 * cstride, cstride, xr0, Wp, d0 + co0 * oplane, oplane, W, nrows, tail);
+}
+
+// dweight [Co, Ci, KH, KW] += Σ_n dout[n] ⋆ x[n]: per batch group one per-lane accumulator, reduced to
+// a group partial; partials added in group order.
+void direct_dweight(float* dweight, const float* dout, const float* x, index_t N, index_t Ci, index_t Co, index_t H,
+                    index_t W, int KH, int KW, int ph, int pw) {
+  const index_t WL = Co * Ci * KH * KW, G = std::min(N, kGroups), Wp = padded_pitch(W), nvt = (W + 15) / 16;
+  const index_t plane = H * W;
+  const __mmask16 tail = tail_mask(W);
+  float* partial = grow(tl_partial, G * WL);
+  CHOREO_OMP_FOR_IF(G > 1)
+  for (index_t gi = 0; gi < G; ++gi) {
+    float* acc = grow(tl_acc, WL * 16);
+    std::memset(acc, 0, sizeof(float) * static_cast<size_t>(WL * 16));
+    const index_t n0 = gi * N / G, n1 = (gi + 1) * N / G;
+    for (index_t n = n0; n < n1; ++n)
+      for (index_t oh0 = 0; oh0 < H; oh0 += kDwBand) {
+        const index_t nrows = std::min(kDwBand, H - oh0), rows = nrows + KH - 1;
+        float* xp = grow(tl_pad, Ci * rows * Wp);
+        pad_band(x + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
+        const float* d0 = dout + n * Co * plane + oh0 * W;
+        for (index_t ci = 0; ci < Ci; ++ci)
+          for (index_t kh = 0; kh < KH; ++kh) {
+            const float* xr0 = xp + (ci * rows + kh) * Wp;
+            switch (KW) {
+              case 1: dw_channels<1>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
+              case 3: dw_channels<3>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
+              case 5: dw_channels<5>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
+              default: dw_channels<7>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
+            }
+          }
+      }
+    float* pg = partial + gi * WL;
+    for (index_t i = 0; i < WL; ++i) pg[i] = _mm512_reduce_add_ps(_mm512_loadu_ps(acc + 16 * i));
+  }
+  CHOREO_OMP_FOR_IF(G * WL > detail::kParallelMin)
+  for (index_t i = 0; i < WL; ++i) {
+    float s = dweight[i];
+    for (index_t gi = 0; gi < G; ++gi) s += partial[gi * WL + i];
+    dweight[i] = s;
+  }
+}
+
+// dbias[co] += Σ_n Σ_p dout[n, co, p]: one channel per iteration, samples in order, 16 lanes per sum.
+void direct_dbias(float* dbias, const float* dout, index_t N, index_t Co, index_t P) {
+  const __mmask16 tail = tail_mask(P);
+  const index_t nv = (P + 15) / 16;
+  CHOREO_OMP_FOR_IF(Co > 1 && N * Co * P > detail::kParallelMin)
+  for (index_t co = 0; co < Co; ++co) {
+    __m512 s = _mm512_setzero_ps();
+    for (index_t n = 0; n < N; ++n) {
+      const float* d = dout + (n * Co + co) * P;
+      for (index_t j = 0; j < nv; ++j)
+        s = _mm512_add_ps(s, _mm512_maskz_loadu_ps(j == nv - 1 ? tail : __mmask16(0xFFFF), d + 16 * j));
+    }
+    dbias[co] += _mm512_reduce_add_ps(s);
+  }
+}
+
+}  // namespace
+#endif  // CHOREO_HAVE_DIRECT
+
+bool conv_direct_ok(const ConvGeom& g) {
+#if CHOREO_HAVE_DIRECT
+  return g.N >= 1 && g.Ci >= 1 && g.Co >= 1 && g.sh == 1 && g.sw == 1 && g.dh == 1 && g.dw == 1 && g.KH % 2 == 1 &&
+         g.KW % 2 == 1 && g.KH <= 7 && g.KW <= 7 && g.ph == (g.KH - 1) / 2 && g.pw == (g.KW - 1) / 2 && g.W >= 16 &&
+         g.Ho == g.H && g.Wo == g.W;
+#else
+  (void)g;
+  return false;
+#endif
+}
+
+void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
+#if CHOREO_HAVE_DIRECT
+  const index_t KK = g.KH * g.KW;
+  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // [Ci, KH, KW, Co]
+  for (index_t co = 0; co < g.Co; ++co)
+    for (index_t ci = 0; ci < g.Ci; ++ci)
+      for (index_t k = 0; k < KK; ++k) wp[(ci * KK + k) * g.Co + co] = weight[(co * g.Ci + ci) * KK + k];
+  direct_conv(out, inp, wp, bias, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
+              g.pw, false);
+#else
+  (void)out, (void)inp, (void)weight, (void)bias, (void)g;
+  throw std::logic_error("conv_direct_forward: not built (needs float and AVX-512)");
+#endif
+}
+
+void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
+                          const real* weight, const ConvGeom& g) {
+#if CHOREO_HAVE_DIRECT
+  const index_t KK = g.KH * g.KW;
+  const int KH = static_cast<int>(g.KH), KW = static_cast<int>(g.KW);
+  if (dinp) {
+    // The input gradient is a conv of dout with the flipped, transposed kernel: packed [Co, KH, KW, Ci].
+    float* wp = grow(tl_wpack, g.Co * g.Ci * KK);
+    for (index_t co = 0; co < g.Co; ++co)
+      for (index_t ci = 0; ci < g.Ci; ++ci)
+        for (index_t k = 0; k < KK; ++k) wp[(co * KK + (KK - 1 - k)) * g.Ci + ci] = weight[(co * g.Ci + ci) * KK + k];
+    direct_conv(dinp, dout, wp, nullptr, g.N, g.Co, g.Ci, g.H, g.W, KH, KW, KH - 1 - g.ph, KW - 1 - g.pw, true);
+  }
+  if (dweight) direct_dweight(dweight, dout, inp, g.N, g.Ci, g.Co, g.H, g.W, KH, KW, g.ph, g.pw);
+  if (dbias) direct_dbias(dbias, dout, g.N, g.Co, g.H * g.W);
+#else
+  (void)dinp, (void)dweight, (void)dbias, (void)dout, (void)inp, (void)weight, (void)g;
+  throw std::logic_error("conv_direct_backward: not built (needs float and AVX-512)");
+#endif
+}
+
+}  // namespace choreo::kernels

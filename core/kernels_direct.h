@@ -1,0 +1,26 @@
+// Direct (no im2col) AVX-512 convolution kernels for stride-1, "same"-padded convolutions — the
+// U-Net's 3×3 convs, its 1×1 head and the frame encoder/decoder's Conv1d(k3) — in the layout of
+// core/kernels.h (NCHW, weight [Co, Ci, KH, KW]; a 1-d conv is H = KH = 1). Strategy and blocking are
+// explained in docs/performance.md. The plain reference kernels (kernels_ref.cpp) stay the truth
+// these are validated against (benchmarks/, tests/core).
+//
+// Determinism: every output (and every input-gradient) element is computed by one work item in a
+// fixed tap order; weight gradients are summed per batch group (groups fixed by N, like
+// kernels_conv.cpp) and the group partials added in group order — bit-identical at any thread count.
+//
+// Only the float, AVX-512 build has these kernels; elsewhere conv_direct_ok() is false.
+#pragma once
+#include "core/kernels.h"
+
+namespace choreo::kernels {
+
+// True if the direct kernels handle this conv2d/conv1d geometry: float + AVX-512 build, stride 1,
+// dilation 1, odd kernels with padding (K−1)/2 on both axes (so Ho = H, Wo = W), KW ≤ 7, W ≥ 16.
+bool conv_direct_ok(const ConvGeom& g);
+
+// Same contracts as conv2d_forward / conv2d_backward (backward ADDS into the buffers given).
+void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
+void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
+                          const real* weight, const ConvGeom& g);
+
+}  // namespace choreo::kernels
