@@ -7,6 +7,14 @@
 
 #include <nlohmann/json.hpp>
 
+// OpenMP pragmas that vanish (without "unknown pragma" warnings) in the OpenMP-off build.
+#define CHOREO_OPTIM_PRAGMA(x) _Pragma(#x)
+#ifdef _OPENMP
+#define CHOREO_OPTIM_PARALLEL_FOR(cond) CHOREO_OPTIM_PRAGMA(omp parallel for schedule(static) if (cond))
+#else
+#define CHOREO_OPTIM_PARALLEL_FOR(cond)
+#endif
+
 namespace choreo {
 
 using json = nlohmann::json;
@@ -148,7 +156,7 @@ void SGD::step() {
     if (mom != 0) {
       bool first = false;
       real* buf = buffer(i, "momentum_buffer", &first).data();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+      CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
       for (index_t k = 0; k < n; ++k) {
         real d = maximize ? -g[k] : g[k];
         if (wd != 0) d = d + wd * w[k];
@@ -157,7 +165,7 @@ void SGD::step() {
         w[k] = w[k] - lr * upd;
       }
     } else {
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+      CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
       for (index_t k = 0; k < n; ++k) {
         real d = maximize ? -g[k] : g[k];
         if (wd != 0) d = d + wd * w[k];
@@ -222,7 +230,7 @@ void Adam::step() {
     const real step_size = static_cast<real>(lr_ / bc1);
     const real bc2_sqrt = static_cast<real>(std::sqrt(bc2));
     const index_t n = p.numel();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
     for (index_t k = 0; k < n; ++k) {
       real d = maximize ? -g[k] : g[k];
       if (wd != 0) d = d + wd * w[k];
@@ -290,7 +298,7 @@ void RMSprop::step() {
     real* ga = centered ? buffer(i, "grad_avg").data() : nullptr;
     real* buf = mom > 0 ? buffer(i, "momentum_buffer").data() : nullptr;
     const index_t n = p.numel();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
     for (index_t k = 0; k < n; ++k) {
       real d = maximize ? -g[k] : g[k];
       if (wd != 0) d = d + wd * w[k];
@@ -416,7 +424,7 @@ double clip_grad_norm(const std::vector<Tensor>& params, double max_norm) {
     const index_t n = p.numel();
     const index_t nb = (n + kBlock - 1) / kBlock;
     std::vector<double> partial(static_cast<size_t>(nb), 0.0);
-#pragma omp parallel for schedule(static) if (nb > 4)
+    CHOREO_OPTIM_PARALLEL_FOR(nb > 4)
     for (index_t b = 0; b < nb; ++b) {
       double s = 0;
       const index_t end = std::min(n, (b + 1) * kBlock);
@@ -433,7 +441,7 @@ double clip_grad_norm(const std::vector<Tensor>& params, double max_norm) {
       if (!p.has_grad()) continue;
       real* g = const_cast<Tensor&>(p).grad();
       const index_t n = p.numel();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+      CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
       for (index_t k = 0; k < n; ++k) g[k] *= c;
     }
   }

@@ -4,6 +4,7 @@
 // weights with strict=True and compares the outputs to 1e-4. Missing python3-torch fails the test.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -62,10 +63,16 @@ TEST_CASE("torch: PyTorch loads choreo checkpoints strict and reproduces choreo'
     InpaintNetOptions o = InpaintNetOptions::preset(part, plan);
     InpaintNet m(o, gen);
     Adam opt(m.named_parameters(), AdamOptions{});
-    Tensor x = Tensor::empty({2, 192, o.params});
-    fill_normal(x, 0, 1, gen);
-    mean(square(m.forward(x))).backward();
+    // One Adam step from synthetic gradients (no backward: this test is about loading, and the
+    // sanitizer build is slow), so the checkpoint carries optimizer state next to the weights.
+    for (auto& [n, p] : m.named_parameters()) {
+      Tensor g = Tensor::empty(p.shape());
+      fill_normal(g, 0, 1e-2f, gen);
+      std::copy(g.data(), g.data() + g.numel(), p.grad());
+    }
     opt.step();
+    Tensor x = Tensor::empty({1, 192, o.params});
+    fill_normal(x, 0, 1, gen);
     const std::string name = "inpaint_" + part + "_" + plan;
     save_checkpoint(dir + "/" + name + ".safetensors", m, &opt, CheckpointInfo{m.type(), o.to_json(), 1, 32, gen.offset(), {}});
     NoGradGuard ng;
