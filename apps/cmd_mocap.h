@@ -5,7 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "apps/cli.h"
+
 namespace choreo::cli {
+
+// A usage error raised after parsing: the message, then the command's usage (as Args::parse does).
+inline UsageError usage_error(const Args& args, const std::string& msg) { return UsageError(msg + "\n\n" + args.usage()); }
 
 struct MocapSubcommand {
   std::string summary;

@@ -15,8 +15,8 @@ int run_library(const std::vector<std::string>& argv) {
       .option("-o", "PACK", "output pack folder")
       .flag("--require-all", "fail if a CAU's capture is missing (default: list it as having no motion)");
   if (!args.parse(argv)) return 0;
-  if (!args.has("--data")) throw cli::UsageError("missing --data DIR");
-  if (!args.has("-o")) throw cli::UsageError("missing -o PACK");
+  if (!args.has("--data")) throw cli::usage_error(args, "missing --data DIR");
+  if (!args.has("-o")) throw cli::usage_error(args, "missing -o PACK");
   motion::LibraryOptions lo;
   lo.require_all = args.has("--require-all");
   lo.progress = [](const std::string& s) { std::cerr << "library: " << s << "\n"; };

@@ -34,7 +34,7 @@ std::vector<std::string> read_cau_list(const std::string& spec) {
       cur += c;
     }
   }
-  if (tags.empty()) throw cli::UsageError("option --cau: no CAU tags in '" + spec + "'");
+  if (tags.empty()) throw cli::UsageError("option --cau: no CAU tags in '" + spec + "'\n");
   return tags;
 }
 
@@ -69,9 +69,13 @@ int run_stitch(const std::vector<std::string>& argv) {
       .option("--timeline", "OUT.json", "also write the clip placements and transition windows as JSON");
   if (!args.parse(argv)) return 0;
   for (const char* o : {"--cau", "--beats", "-o"})
-    if (!args.has(o)) throw cli::UsageError(std::string("missing ") + o);
+    if (!args.has(o)) throw cli::usage_error(args, std::string("missing ") + o);
   motion::StitchOptions so;
-  so.gap = args.get_int("--gap", 0, 1000);
+  try {
+    so.gap = args.get_int("--gap", 0, 1000);
+  } catch (const cli::UsageError& e) {
+    throw cli::usage_error(args, e.what());
+  }
   const auto tags = read_cau_list(args.get("--cau"));
   const auto beats = read_beats(args.get("--beats"));
   const motion::MotionPack pack = motion::MotionPack::load(args.get("--pack"));

@@ -63,7 +63,7 @@ TEST_CASE("mocap cli: convert a capture range to BVH (real data)") {
   CHECK(p[4].z() - p[16].z() > 1200);
 }
 
-TEST_CASE("mocap cli: bad C3D input fails cleanly with no output") {
+TEST_CASE("mocap cli: bad C3D input fails cleanly with no output (real data)") {
   const std::string dir = make_temp_dir("bad"), out = dir + "/out.bvh";
   const std::string bin = choreo_binary();
   expect_clean_failure(bin + " mocap convert " + q(dir + "/missing.c3d") + " -o " + q(out), "missing.c3d", out);
@@ -127,7 +127,7 @@ TEST_CASE("mocap cli: the shipped pack is small and complete") {
   }
 }
 
-TEST_CASE("mocap cli: stitch a dance from the shipped pack onto beats; kinematic beats follow the music") {
+TEST_CASE("mocap cli: stitch a dance from the shipped pack onto beats, kinematic beats follow the music") {
   const std::string dir = make_temp_dir("stitch"), out = dir + "/dance.bvh";
   std::ofstream beats(dir + "/beats.txt");
   std::vector<double> music;
