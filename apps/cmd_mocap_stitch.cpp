@@ -66,11 +66,13 @@ int run_stitch(const std::vector<std::string>& argv) {
       .option("-o", "OUT.bvh", "output BVH")
       .option("--pack", "DIR", "motion pack", motion::MotionPack::default_dir())
       .option("--gap", "W", "frames blended around each transition", "64")
-      .option("--timeline", "OUT.json", "also write the clip placements and transition windows as JSON");
+      .option("--timeline", "OUT.json", "also write the clip placements and transition windows as JSON")
+      .flag("--hold-missing", "hold the previous pose through CAUs that have no motion (default: fail)");
   if (!args.parse(argv)) return 0;
   for (const char* o : {"--cau", "--beats", "-o"})
     if (!args.has(o)) throw cli::usage_error(args, std::string("missing ") + o);
   motion::StitchOptions so;
+  so.hold_missing = args.has("--hold-missing");
   try {
     so.gap = args.get_int("--gap", 0, 1000);
   } catch (const cli::UsageError& e) {
@@ -90,7 +92,7 @@ int run_stitch(const std::vector<std::string>& argv) {
     std::ostringstream os;
     os << "{\n \"fps\": " << d.motion.fps << ",\n \"frames\": " << d.motion.frames() << ",\n \"clips\": [";
     for (size_t i = 0; i < d.clips.size(); ++i)
-      os << (i ? "," : "") << "\n  {\"tag\": \"" << d.clips[i].tag << "\", \"first_frame\": " << d.clips[i].first_frame << ", \"frames\": " << d.clips[i].frames << "}";
+      os << (i ? "," : "") << "\n  {\"tag\": \"" << d.clips[i].tag << "\", \"first_frame\": " << d.clips[i].first_frame << ", \"frames\": " << d.clips[i].frames << ", \"held\": " << (d.clips[i].held ? "true" : "false") << "}";
     os << "\n ],\n \"transitions\": [";
     for (size_t i = 0; i < d.transitions.size(); ++i) {
       const auto& w = d.transitions[i];

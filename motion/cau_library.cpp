@@ -119,7 +119,7 @@ CauLibrary build_cau_library(const std::string& data_dir, const LibraryOptions& 
     const std::string c3d = data_dir + "/raw_c3d/" + r.capture + ".c3d";
     if (!fs::exists(c3d)) {
       if (opt.require_all) throw std::runtime_error(where + ": capture " + c3d + " is missing");
-      lib.no_motion.push_back({r.tag, "capture " + r.capture + ".c3d is not in raw_c3d/"});
+      lib.no_motion.push_back({r.tag, "capture " + r.capture + ".c3d is not in raw_c3d/", r.beats});
       done.insert(r.tag);
       continue;
     }

@@ -37,6 +37,7 @@ struct CauClip {
 
 struct NoMotion {
   std::string tag, reason;
+  int beats = 0;  // from the csv when known, else 0
 };
 
 struct CauLibrary {

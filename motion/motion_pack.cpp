@@ -101,7 +101,7 @@ PackStats write_motion_pack(const CauLibrary& lib, const std::string& dir, const
   }
   idx["caus"] = caus;
   json nm = json::array();
-  for (const auto& n : lib.no_motion) nm.push_back({{"tag", n.tag}, {"reason", n.reason}});
+  for (const auto& n : lib.no_motion) nm.push_back({{"tag", n.tag}, {"reason", n.reason}, {"beats", n.beats}});
   idx["no_motion"] = nm;
   for (const auto& [name, bytes] : files) {
     choreo::write_file_atomic(dir + "/" + name, bytes);
@@ -173,7 +173,7 @@ MotionPack MotionPack::load(const std::string& dir) {
       p.where_[i.tag] = {file, off};
       p.info_[i.tag] = i;
     }
-    for (const auto& n : idx.at("no_motion")) p.no_motion_.push_back({n.at("tag"), n.at("reason")});
+    for (const auto& n : idx.at("no_motion")) p.no_motion_.push_back({n.at("tag"), n.at("reason"), n.value("beats", 0)});
   } catch (const json::exception& e) {
     throw std::runtime_error(ip + ": malformed pack index (" + e.what() + ")");
   } catch (const std::invalid_argument& e) {

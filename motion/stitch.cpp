@@ -16,11 +16,24 @@ StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string
                            const StitchOptions& opt) {
   if (caus.empty()) throw std::invalid_argument("the CAU sequence is empty");
   if (opt.gap < 0 || opt.context < 0) throw std::invalid_argument("gap and context must be >= 0");
-  int need = 1;
+  // Beat count of each unit; units without motion are held (if allowed) for their csv beat count.
+  std::vector<int> unit_beats;
+  std::string first_with_motion;
   for (const auto& t : caus) {
-    if (!pack.has(t)) throw std::invalid_argument("CAU '" + t + "' has no motion in the pack");
-    need += pack.info(t).beats;
+    if (pack.has(t)) {
+      unit_beats.push_back(pack.info(t).beats);
+      if (first_with_motion.empty()) first_with_motion = t;
+      continue;
+    }
+    int b = 0;
+    for (const auto& n : pack.no_motion())
+      if (n.tag == t) b = n.beats;
+    if (!opt.hold_missing || b <= 0) throw std::invalid_argument("CAU '" + t + "' has no motion in the pack");
+    unit_beats.push_back(b);
   }
+  if (first_with_motion.empty()) throw std::invalid_argument("no CAU of the sequence has motion in the pack");
+  int need = 1;
+  for (int b : unit_beats) need += b;
   if (static_cast<int>(beats.size()) < need)
     throw std::invalid_argument("the CAU sequence spans " + std::to_string(need - 1) + " beats and needs " + std::to_string(need) +
                                 " beat times, but only " + std::to_string(beats.size()) + " were given");
@@ -36,25 +49,41 @@ StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string
   int b0 = 0;
   std::vector<Motion> parts;
   for (size_t k = 0; k < caus.size(); ++k) {
-    const CauInfo& info = pack.info(caus[k]);
-    const std::vector<double> targets(beats.begin() + b0, beats.begin() + b0 + info.beats + 1);
+    const int nb = unit_beats[k];
+    const std::vector<double> targets(beats.begin() + b0, beats.begin() + b0 + nb + 1);
     const int first = k == 0 ? 0 : static_cast<int>(std::lround(targets.front() * fps));
     const int last = static_cast<int>(std::lround(targets.back() * fps));  // exclusive, except for the final clip
     const int end = k + 1 == caus.size() ? last + 1 : last;
-    Motion clip = pack.clip_on_default_skeleton(caus[k]);
-    Motion warped = time_warp(clip, info.beat_anchors, targets, fps, first / fps, end - first);
+    const bool held = !pack.has(caus[k]);
+    Motion warped;
+    if (!held) {
+      const CauInfo& info = pack.info(caus[k]);
+      warped = time_warp(pack.clip_on_default_skeleton(caus[k]), info.beat_anchors, targets, fps, first / fps, end - first);
+    } else {
+      // Hold the previous pose (or, at the start, the first pose of the first unit with motion).
+      const Motion src = parts.empty() ? pack.clip_on_default_skeleton(first_with_motion) : parts.back();
+      const int at = parts.empty() ? 0 : src.frames() - 1;
+      warped.skeleton = src.skeleton;
+      warped.fps = fps;
+      warped.resize(end - first);
+      for (int f = 0; f < warped.frames(); ++f) {
+        warped.root_pos[static_cast<size_t>(f)] = src.root_pos[static_cast<size_t>(at)];
+        for (int j = 0; j < warped.joints(); ++j) warped.q(f, j) = src.q(at, j);
+      }
+    }
     if (opt.align_roots) {
       if (k == 0) align_root(warped, Eigen::Vector2d::Zero(), heading(warped.q(0, 0)));
       else align_root_to(warped, parts.back(), parts.back().frames() - 1);  // start where the previous clip ends
     }
     ClipPlacement pl;
     pl.tag = caus[k];
+    pl.held = held;
     pl.first_frame = first;
     pl.frames = warped.frames();
     for (double t : targets) pl.beat_frames.push_back(t * fps);
     out.clips.push_back(pl);
     parts.push_back(std::move(warped));
-    b0 += info.beats;
+    b0 += nb;
   }
   int total = 0;
   for (const auto& p : parts) total += p.frames();

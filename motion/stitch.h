@@ -18,6 +18,9 @@ struct StitchOptions {
   int gap = 64;      // frames blended (or inpainted) around each boundary, centred on it
   int context = 64;  // frames of each neighbour in the inpainting window (ChoreoNet: 64 + 64 + 64)
   bool align_roots = true;
+  // A CAU without motion in the pack (e.g. a Waltz unit whose capture is missing) holds the
+  // previous pose for its beat count (from the pack's no-motion list) instead of failing.
+  bool hold_missing = false;
 };
 
 struct TransitionWindow {
@@ -29,6 +32,7 @@ struct TransitionWindow {
 
 struct ClipPlacement {
   std::string tag;
+  bool held = false;                   // a CAU without motion: the previous pose held
   int first_frame = 0, frames = 0;     // output frames
   std::vector<double> beat_frames;     // output frames the clip's beats fall on
 };

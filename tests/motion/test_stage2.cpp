@@ -49,7 +49,7 @@ CauLibrary synthetic_library() {
     lib.clips.push_back(c);
   }
   lib.skeletons["synth"] = lib.clips[0].motion.skeleton;
-  lib.no_motion.push_back({"W-1-1", "capture missing"});
+  lib.no_motion.push_back({"W-1-1", "capture missing", 2});
   return lib;
 }
 }  // namespace
@@ -151,6 +151,25 @@ TEST_CASE("stage2: a pack round-trips clips and a stitched dance lands clips on 
   for (int g = 1; g < d.motion.frames(); ++g) CHECK((d.motion.root_pos[static_cast<size_t>(g)] - d.motion.root_pos[static_cast<size_t>(g - 1)]).norm() < 20);
   CHECK_THROWS_WITH(stitch_dance(pack, {"C-1-1", "R-1-1"}, {0, 1, 2}, so), Catch::Contains("needs 9 beat times"));
   CHECK_THROWS_WITH(stitch_dance(pack, {"nope"}, beats, so), Catch::Contains("nope"));
+}
+
+TEST_CASE("stage2: a CAU without motion holds the previous pose when asked, else fails") {
+  const std::string dir = choreo::test::make_temp_dir("packhold");
+  write_motion_pack(synthetic_library(), dir, "test");
+  const MotionPack pack = MotionPack::load(dir);
+  std::vector<double> beats;
+  for (int k = 0; k <= 10; ++k) beats.push_back(0.5 * k);
+  StitchOptions so;
+  so.gap = 0;
+  CHECK_THROWS_WITH(stitch_dance(pack, {"C-1-1", "W-1-1", "C-2-1"}, beats, so), Catch::Contains("W-1-1"));
+  so.hold_missing = true;
+  const StitchedDance d = stitch_dance(pack, {"C-1-1", "W-1-1", "C-2-1"}, beats, so);
+  REQUIRE(d.clips.size() == 3);
+  CHECK(d.clips[1].held);
+  CHECK(d.clips[2].first_frame == 6 * 40);  // C-1-1 4 beats + W-1-1 2 beats at 0.5 s
+  const int a = d.clips[1].first_frame, b = d.clips[2].first_frame - 1;
+  for (int j = 0; j < d.motion.joints(); ++j) CHECK(geodesic(d.motion.q(a, j), d.motion.q(b, j)) < 1e-12);
+  CHECK((d.motion.root_pos[static_cast<size_t>(a)] - d.motion.root_pos[static_cast<size_t>(a - 1)]).norm() < 1e-9);
 }
 
 TEST_CASE("stage2: a truncated pack is rejected with the file named") {
