@@ -58,7 +58,8 @@ std::vector<float> SpectralFluxBeatActivation::compute(SpectrumCache& cache) con
     std::fill(act.begin(), act.end(), 0.f);  // nothing happens in this song
     return act;
   }
-  for (float& v : act) v = std::min(1.f, v / scale);
+  const float peak = float(opt_.peak_value);
+  for (float& v : act) v = peak * std::min(1.f, v / scale);
   return act;
 }
 

@@ -25,7 +25,9 @@ class BeatActivation {
 //   (< bass_hz) count `bass_weight` times (kick drums and bass notes carry the beat).
 //   Resolutions are averaged after dividing each by its mean. Then a moving mean over
 //   `detrend_window` s is subtracted (half-wave rectified), the result smoothed over 3 frames, and
-//   scaled so its `scale_quantile` value maps to 1 (clipped to [0, 1]).
+//   scaled so its `scale_quantile` value maps to `peak_value` (clipped there). Not saturating at 1
+//   matters: the tracker's non-beat states pay log(1 - a), so a = 1 on an off-beat hi-hat would
+//   forbid the true beat level.
 struct FluxResolution {
   int frame_size;
   int bands_per_octave;
@@ -35,9 +37,10 @@ struct SpectralFluxBeatOptions {
   std::vector<FluxResolution> resolutions{{1024, 6}, {2048, 12}};
   double fmin = 30.0, fmax = 17000.0;  // Hz
   double bass_hz = 250.0;
-  double bass_weight = 2.0;
+  double bass_weight = 4.0;
   double detrend_window = 0.5;    // s
-  double scale_quantile = 0.98;   // of the frames' values
+  double scale_quantile = 0.98;   // of the frames' values ...
+  double peak_value = 1.0;        // ... maps to this (an onset is likely, not certain, to be a beat)
 };
 
 class SpectralFluxBeatActivation : public BeatActivation {

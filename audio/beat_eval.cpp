@@ -13,7 +13,7 @@ int count_matches(const std::vector<double>& ref, const std::vector<double>& est
   int matches = 0;
   size_t r = 0;
   for (double e : est) {
-    while (r < ref.size() && ref[r] < e - window) ++r;
+    while (r < ref.size() && ref[r] < e && std::abs(ref[r] - e) > window) ++r;  // same test as the match
     if (r < ref.size() && std::abs(ref[r] - e) <= window) {
       ++matches;
       ++r;

@@ -29,7 +29,8 @@ std::vector<float> chroma(const std::vector<float>& x, int sample_rate, const Ch
   fo.fmax = opt.fmax;
   fo.normalise = true;
   const LogFilterbank fb(spec.bins, spec.bin_hz, fo);
-  const Spectrogram bands = fb.apply(spec, true, opt.log_mul, 1.f);  // [frames][bands]
+  const float to_amplitude = 4.f / float(opt.frame_size);  // Hann: a sine of amplitude A peaks at A * N / 4
+  const Spectrogram bands = fb.apply(spec, true, opt.log_mul * to_amplitude, 1.f);  // [frames][bands]
   std::vector<int> pc(static_cast<size_t>(fb.bands()));
   for (int b = 0; b < fb.bands(); ++b) pc[size_t(b)] = pitch_class(fb.centre_hz(b));
   const int F = std::min(T, bands.frames);

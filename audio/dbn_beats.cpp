@@ -59,7 +59,7 @@ std::vector<double> DbnBeatTracker::track(const std::vector<float>& act) const {
     offset[size_t(i)] = o;
     o += intervals_[size_t(i)];
   }
-  const float eps = 1e-6f;
+  const float eps = float(opt_.activation_floor);
   const float inv_rest = float(1.0 / (opt_.observation_lambda - 1.0));
   std::vector<float> cur(static_cast<size_t>(num_states_)), prev(static_cast<size_t>(num_states_));  // [S] log scores
   std::vector<std::uint8_t> back(size_t(T) * size_t(I));                   // [T][I] best predecessor interval

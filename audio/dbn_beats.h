@@ -27,6 +27,10 @@ struct DbnBeatOptions {
   double observation_lambda = 16.0;
   double threshold = 0.05;  // activation level below which leading/trailing frames are skipped
   bool correct = true;      // snap each beat to the activation peak in its beat-state run
+  // Activations are clamped to [floor, 1 - floor] for the observation model: a beat state over an
+  // exactly-zero activation then costs log(floor) instead of -inf (a sparse flux activation is 0
+  // between onsets, unlike madmom's RNN output).
+  double activation_floor = 1e-6;
   // Optional log-normal tempo prior (0 = off, as madmom): every frame spent at tempo b costs
   // prior_weight * 0.5 * (log2(b / prior_bpm) / prior_octaves)^2. It settles the metrical level a
   // weight-free activation leaves ambiguous (onsets on every eighth note make 2x tempo plausible).

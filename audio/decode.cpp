@@ -95,8 +95,18 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
     }
   }
   const int err = sf_error(sf.f);
-  if (err != SF_ERR_NO_ERROR) fail(path, std::string("decoding failed (libsndfile: ") + sf_error_number(err) + ")");
-  if (out.samples.empty()) fail(path, "contains no audio samples");
+  if (out.samples.empty())
+    fail(path, err != SF_ERR_NO_ERROR ? std::string("decoding failed (libsndfile: ") + sf_strerror(sf.f) + ")" : "contains no audio samples");
+  if (err != SF_ERR_NO_ERROR) {  // the stream broke off after some audio: a cut or corrupt file
+    if (!opt.allow_truncated)
+      fail(path, "truncated or corrupt: decoding stopped after " + seconds(sf_count_t(out.samples.size()), si.samplerate) +
+                     " (libsndfile: " + sf_strerror(sf.f) + ")");
+    if (info) {
+      info->truncated = true;
+      info->announced_frames = si.frames;
+      info->decoded_frames = (long long)out.samples.size();
+    }
+  }
   // A stream that ends well before the length its header announces is truncated. (MP3 lengths
   // without a Xing/Info header are estimates, so allow a little slack.)
   const int major = si.format & SF_FORMAT_TYPEMASK;

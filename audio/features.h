@@ -18,12 +18,14 @@ constexpr int kFeatureFps = 100;
 constexpr int kChromaFps = 10;
 constexpr int kModelChannels = 14;
 
-// The tracker as the pipeline runs it: madmom's DBN plus a log-normal tempo prior at 90 bpm with
-// a one-octave spread (the weight-free activation needs it to pick the beat level; see docs/audio.md).
+// The tracker as the pipeline runs it: madmom's DBN plus a weak log-normal tempo prior (90 bpm,
+// one octave, weight 0.3 per frame); the weight-free activation needs it to pick the beat level
+// on real music (see docs/audio.md for the table with and without it).
 inline DbnBeatOptions pipeline_dbn_options() {
   DbnBeatOptions o;
   o.prior_bpm = 90.0;
   o.prior_octaves = 1.0;
+  o.prior_weight = 0.3;
   return o;
 }
 
