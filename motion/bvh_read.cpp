@@ -3,6 +3,7 @@
 // count against what the file actually holds before allocating.
 #include "motion/bvh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -139,6 +140,10 @@ Motion parse_bvh(const std::string& text, const std::string& name, const BvhOpti
   const double need = frames * static_cast<double>(per_frame);
   if (need * 2 > static_cast<double>(text.size() - t.pos) + 2) t.fail("truncated: " + std::to_string(static_cast<long long>(frames)) + " frames declared but the file is too short");
 
+  if (per_frame == 0 && frames > 0) t.fail("no joint has channels, so the frames hold nothing");
+  // Joints without channels cost no frame values: bound the pose storage by the input size too.
+  if (frames * static_cast<double>(m.skeleton.size()) > std::max(1e6, 4.0 * static_cast<double>(text.size())))
+    t.fail("too many frames x joints for the size of the file");
   const double to_mm = 1.0 / opt.units_per_mm;
   const Eigen::Quaterniond c = opt.y_up ? Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX())) : Eigen::Quaterniond::Identity();
   const Eigen::Quaterniond ci = c.conjugate();

@@ -38,7 +38,8 @@ StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string
     throw std::invalid_argument("the CAU sequence spans " + std::to_string(need - 1) + " beats and needs " + std::to_string(need) +
                                 " beat times, but only " + std::to_string(beats.size()) + " were given");
   for (size_t i = 0; i < beats.size(); ++i) {
-    if (!std::isfinite(beats[i]) || beats[i] < 0) throw std::invalid_argument("beat time " + std::to_string(i + 1) + " is negative or not a number");
+    if (!std::isfinite(beats[i]) || beats[i] < 0 || beats[i] > 36000)
+      throw std::invalid_argument("beat time " + std::to_string(i + 1) + " is negative, not a number or beyond 10 hours");
     if (i > 0 && !(beats[i] > beats[i - 1])) throw std::invalid_argument("beat times must increase (beat " + std::to_string(i + 1) + ")");
   }
   const double fps = pack.fps();
