@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -40,6 +41,23 @@ std::string seconds(sf_count_t frames, int rate) {
   return buf;
 }
 
+// The container a file's first bytes announce, or "" if none we know: tells "corrupt audio" from
+// "not audio at all" when libsndfile refuses a file.
+std::string audio_signature(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "";
+  unsigned char b[12] = {0};
+  const size_t n = std::fread(b, 1, sizeof b, f);
+  std::fclose(f);
+  auto is = [&](const char* m, size_t off = 0) { return n >= off + std::strlen(m) && std::memcmp(b + off, m, std::strlen(m)) == 0; };
+  if (is("fLaC")) return "FLAC";
+  if (is("RIFF") && is("WAVE", 8)) return "WAV";
+  if (is("OggS")) return "OGG";
+  if (is("FORM")) return "AIFF";
+  if (is("ID3") || (n >= 2 && b[0] == 0xFF && (b[1] & 0xE0) == 0xE0)) return "MP3";
+  return "";
+}
+
 }  // namespace
 
 void check_finite(const std::vector<float>& x, const std::string& what) {
@@ -63,6 +81,8 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
   sf.f = sf_open(path.c_str(), SFM_READ, &si);
   if (!sf.f) {
     std::string why = sf_strerror(nullptr);
+    const std::string kind = audio_signature(path);
+    if (!kind.empty()) fail(path, "looks like " + kind + " but cannot be decoded: truncated or corrupt (libsndfile: " + why + ")");
     fail(path, "not a readable audio file (libsndfile: " + why + ")");
   }
   if (si.channels < 1) fail(path, "has no audio channels");
@@ -95,8 +115,25 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
     }
   }
   const int err = sf_error(sf.f);
-  if (out.samples.empty())
-    fail(path, err != SF_ERR_NO_ERROR ? std::string("decoding failed (libsndfile: ") + sf_strerror(sf.f) + ")" : "contains no audio samples");
+  if (out.samples.empty()) {
+    if (err != SF_ERR_NO_ERROR) fail(path, std::string("decoding failed (libsndfile: ") + sf_strerror(sf.f) + ")");
+    const std::string kind = audio_signature(path);
+    fail(path, kind.empty() || si.frames == 0 ? "contains no audio samples"
+                                              : kind + " file with no decodable audio: truncated or corrupt");
+  }
+  // libsndfile reports an unreadable length as SF_COUNT_MAX (seen on cut FLAC files, whose reader
+  // then stops at the break without an error): treat it as truncation, with an honest message.
+  const bool length_unknown = si.frames == SF_COUNT_MAX;
+  if (length_unknown) {
+    if (!opt.allow_truncated)
+      fail(path, "truncated or corrupt: the stream length is unreadable and decoding stopped after " +
+                     seconds(sf_count_t(out.samples.size()), si.samplerate));
+    if (info) {
+      info->truncated = true;
+      info->decoded_frames = (long long)out.samples.size();
+    }
+    si.frames = 0;
+  }
   if (err != SF_ERR_NO_ERROR) {  // the stream broke off after some audio: a cut or corrupt file
     if (!opt.allow_truncated)
       fail(path, "truncated or corrupt: decoding stopped after " + seconds(sf_count_t(out.samples.size()), si.samplerate) +
