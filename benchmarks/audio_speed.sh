@@ -26,7 +26,8 @@ best() {  # best_of RUNS CMD... -> prints "wall cpu" (seconds, the run with the 
   local bw=1e9 bc=0
   for ((i = 0; i < n; i++)); do
     local t
-    t=$( { /usr/bin/env time -f "%e %U %S" "$@" >/dev/null 2>/dev/null; } 2>&1 | tail -1)
+    /usr/bin/time -o "$TMP/time" -f "%e %U %S" "$@" >/dev/null 2>/dev/null
+    t=$(tail -1 "$TMP/time")
     local w c
     w=$(echo "$t" | awk '{print $1}')
     c=$(echo "$t" | awk '{print $2 + $3}')
