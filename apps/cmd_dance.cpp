@@ -92,8 +92,12 @@ int run_dance(const std::vector<std::string>& argv) {
       .option("-o", "DIR", "output folder (created if needed)", "out")
       .option("--model", "FILE", "stage-1 CAU predictor weights", "<assets>/models/cau.safetensors")
       .option("--pack", "DIR", "motion pack", "<assets>/pack")
-      .option("--transition", "KIND", "inpaint (the stage-2 nets) or linear (blending baseline)", "inpaint")
-      .option("--inpaint", "PREFIX", "stage-2 weights PREFIX_joint/_root.safetensors", "<assets>/models/inpaint")
+      .option("--transition", "KIND",
+              "linear (blending; the default: the shipped build has no inpainting weights that beat it) or\n"
+              "      inpaint (the stage-2 nets from choreo train-inpaint, see --inpaint)",
+              "linear")
+      .option("--inpaint", "PREFIX", "stage-2 weights PREFIX_joint/_root.safetensors (from choreo train-inpaint)",
+              "<assets>/models/inpaint")
       .option("--style", "S", "dance type: C (cha cha), R (rumba), T (tango), W (waltz) or auto", "auto")
       .option("--temperature", "X", "sampling temperature over the top-k units (0 = greedy)", "0.7")
       .option("--top-k", "K", "sample among the K most likely units", "5")

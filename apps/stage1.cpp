@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <map>
 #include <stdexcept>
 
 #include "apps/progress.h"
@@ -178,6 +179,17 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
     throw std::invalid_argument("generate_units: allowed/unit_beats must cover the vocabulary");
   std::string style = opt.style;
   auto type_of = [&](int tok) { return vocab.tags[static_cast<size_t>(tok)].substr(0, 1); };
+  // "X-0-N" units are the dataset's intro/outro poses: a dance may open with one, never repeat them.
+  auto is_pose = [&](int tok) { return vocab.tags[static_cast<size_t>(tok)].find("-0-") != std::string::npos; };
+  // A style can be danced only if the pack has enough of its moves (the waltz clips, in the
+  // dataset's missing 20.c3d, are absent: only its two poses remain).
+  std::map<std::string, int> moves_per_style;
+  for (int tok = 0; tok < V; ++tok)
+    if (vocab.is_cau(tok) && allowed_in[static_cast<size_t>(tok)] && !is_pose(tok)) moves_per_style[type_of(tok)]++;
+  constexpr int kMinMoves = 5;
+  if (style != "auto" && moves_per_style[style] < kMinMoves)
+    throw std::runtime_error("style " + style + ": the motion pack has only " + std::to_string(moves_per_style[style]) +
+                             " moves of that dance type (need " + std::to_string(kMinMoves) + ")");
   Generator gen(opt.seed);
   std::vector<GeneratedUnit> out;
   Tensor h;
@@ -195,6 +207,8 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
     for (int tok = 0; tok < V; ++tok) {
       if (!vocab.is_cau(tok) || !allowed_in[static_cast<size_t>(tok)]) continue;
       if (style != "auto" && type_of(tok) != style) continue;
+      if (style == "auto" && moves_per_style[type_of(tok)] < kMinMoves) continue;
+      if (tok == prev || (is_pose(tok) && !out.empty())) continue;
       const int nb = unit_beats[static_cast<size_t>(tok)];
       if (nb <= 0 || b + nb > n_beats - 1) continue;  // the unit's last beat must be a tracked beat
       cand.push_back({static_cast<double>(logp.data()[tok]), tok});
