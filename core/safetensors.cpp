@@ -3,6 +3,8 @@
 // so a truncated, corrupt or hostile file gives one clear error line instead of a crash.
 #include "core/safetensors.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
@@ -131,6 +133,12 @@ void save_safetensors(const std::string& path, const std::vector<std::pair<std::
   std::string tmpl = path + ".tmp.XXXXXX";
   const int fd = mkstemp(tmpl.data());
   if (fd < 0) fail(path, std::string("cannot create a temporary file beside it (") + std::strerror(errno) + ")");
+  {
+    // mkstemp creates 0600; give the file the usual 0666 & ~umask like any other output.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+  }
   FILE* f = fdopen(fd, "wb");
   if (!f) {
     ::close(fd);
