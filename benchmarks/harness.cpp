@@ -128,9 +128,8 @@ int run_cases(const Options& opt) {
       std::fprintf(stderr, "choreo bench: --save-params %s: no training-step case was run\n", opt.save_params.c_str());
       return 2;
     }
-    save_safetensors(opt.save_params, saved,
-                     {{"seed", std::to_string(opt.seed)}, {"steps", std::to_string(opt.steps)},
-                      {"threads", std::to_string(opt.threads)}});
+    // No thread count in the metadata: files from runs at different thread counts must compare equal.
+    save_safetensors(opt.save_params, saved, {{"seed", std::to_string(opt.seed)}, {"steps", std::to_string(opt.steps)}});
   }
   if (!opt.json_path.empty()) {
     nlohmann::json j;
