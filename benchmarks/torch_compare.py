@@ -291,7 +291,7 @@ def worker(args):
     for name, fn in cases.items():
         if args.case and args.case not in name:
             continue
-        if args.quick and ("unet256" in name or name.endswith("_fwd") and name != "conv2d_fwd"):
+        if any(k and k in name for k in args.skip.split(",")):
             continue
         if isinstance(fn, tuple):
             fn = fn[1]()
@@ -322,8 +322,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--choreo", default=os.path.join(REPO, "build", "choreo"), help="the choreo binary")
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts")
-    ap.add_argument("--quick", action="store_true", help="fewer cases (no 32-64-128-256 plan, fwd-only micro "
-                    "cases only for conv2d), 0.3 s / 3 reps per case")
+    ap.add_argument("--quick", action="store_true", help="a fast look: no 32-64-128-256 plan, 0.3 s / 3 reps per case")
+    ap.add_argument("--skip", default="", help="comma-separated: leave out cases whose name contains any of these")
     ap.add_argument("--case", default="", help="only cases whose name contains this")
     ap.add_argument("--min-seconds", type=float, default=None)
     ap.add_argument("--min-reps", type=int, default=None)
@@ -334,6 +334,8 @@ def main():
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--threads-one", type=int, default=1, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.quick and "unet256" not in args.skip:
+        args.skip = ",".join(filter(None, [args.skip, "unet256"]))
     if args.min_seconds is None:
         args.min_seconds = 0.3 if args.quick else 1.0
     if args.min_reps is None:
@@ -355,9 +357,8 @@ def main():
     report = {"torch": {}, "choreo": {}, "quiet": {}}
     for n in threads:
         cmd = [sys.executable, os.path.abspath(__file__), "--worker", "--threads-one", str(n),
-               "--min-seconds", str(args.min_seconds), "--min-reps", str(args.min_reps), "--case", args.case]
-        if args.quick:
-            cmd.append("--quick")
+               "--min-seconds", str(args.min_seconds), "--min-reps", str(args.min_reps), "--case", args.case,
+               "--skip", args.skip]
         wenv = dict(env, OMP_NUM_THREADS=str(n))
         q = None if args.no_wait else wait_for_quiet(args.max_wait)
         print(f"[{n} thread(s)] PyTorch ... (quiet check: {q})", file=sys.stderr, flush=True)
@@ -371,8 +372,8 @@ def main():
                 "--min-reps", str(args.min_reps)]
         if args.case:
             ccmd += ["--case", args.case]
-        if args.quick:
-            ccmd += ["--skip", "unet256"]
+        if args.skip:
+            ccmd += ["--skip", args.skip]
         q = None if args.no_wait else wait_for_quiet(args.max_wait)
         print(f"[{n} thread(s)] choreo bench ... (quiet check: {q})", file=sys.stderr, flush=True)
         rc = subprocess.run(ccmd, env=dict(os.environ, OMP_NUM_THREADS=str(n)), stdout=sys.stderr).returncode
@@ -382,6 +383,9 @@ def main():
         report["quiet"][f"choreo_{n}"] = q
         if rc != 0:
             print(f"torch_compare: choreo bench exited {rc} (a case failed validation)", file=sys.stderr)
+        if args.json_out:  # keep what was measured so far (long runs may be interrupted)
+            with open(args.json_out, "w") as f:
+                json.dump(report, f, indent=1)
 
     # ---- the table
     t_env = next(iter(report["torch"].values()))["env"]
