@@ -179,15 +179,16 @@ int run_dance(const std::vector<std::string>& argv) {
   page.audio_file = music_name;
 
   fs::create_directories(out);
-  write_file_atomic(out + "/timeline.json", tl.dump(1) + "\n");
-  motion::write_bvh(out + "/dance.bvh", dance.motion);
+  auto at = [&](const std::string& name) { return (fs::path(out) / name).string(); };
+  write_file_atomic(at("timeline.json"), tl.dump(1) + "\n");
+  motion::write_bvh(at("dance.bvh"), dance.motion);
   std::ostringstream bt;
   for (double b : in.beats) bt << std::fixed << std::setprecision(3) << b << "\n";
-  write_file_atomic(out + "/beats.txt", bt.str());
-  write_file_atomic(out + "/" + music_name, read_file(song));
-  write_dance_page(out + "/index.html", page);
-  std::cout << "wrote " << out << "/timeline.json (" << units.size() << " units), " << out << "/dance.bvh ("
-            << dance.motion.frames() << " frames at " << dance.motion.fps << " fps), " << out << "/index.html\n";
+  write_file_atomic(at("beats.txt"), bt.str());
+  write_file_atomic(at(music_name), read_file(song));
+  write_dance_page(at("index.html"), page);
+  std::cout << "wrote " << at("timeline.json") << " (" << units.size() << " units), " << at("dance.bvh") << " ("
+            << dance.motion.frames() << " frames at " << dance.motion.fps << " fps), " << at("index.html") << "\n";
   return 0;
 }
 
