@@ -100,6 +100,11 @@ std::vector<double> continuity(const std::vector<double>& ref_in, const std::vec
   if (ref_in.size() <= 1 || est.size() <= 1) return {0, 0, 0, 0};
   std::vector<double> cont, total;
   for (const auto& ref : reference_variations(ref_in)) {
+    if (ref.size() < 2) {  // a half-tempo variation of a very short reference: no interval to compare
+      cont.push_back(0);
+      total.push_back(0);
+      continue;
+    }
     const size_t n = std::max(ref.size(), est.size());
     std::vector<char> used(ref.size(), 0), success(n, 0);
     for (size_t m = 0; m < est.size(); ++m) {
