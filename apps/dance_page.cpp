@@ -39,7 +39,7 @@ const char* kPageTail = R"HTML(;
 const audio = document.getElementById('audio'), cv = document.getElementById('stage'), g = cv.getContext('2d');
 const M = DATA.motion, J = M.parents.length, nF = M.frames.length / (3 * J);
 const dur = Math.max(DATA.timeline.length ? DATA.timeline[DATA.timeline.length - 1].end : 0, M.start + nF / M.fps);
-let yaw = 0.6, pitch = 0.25, dragging = null;
+let yaw = 0.6, pitch = -0.3, dragging = null;
 cv.onmousedown = e => dragging = [e.clientX, e.clientY, yaw, pitch];
 window.onmouseup = () => dragging = null;
 window.onmousemove = e => { if (dragging) { yaw = dragging[2] + (e.clientX - dragging[0]) / 200;
@@ -62,15 +62,16 @@ function project(p, c) {
   let x = p[0] - c[0], y = p[1], z = p[2] - c[2];
   const cy = Math.cos(yaw), sy = Math.sin(yaw); [x, z] = [cy * x - sy * z, sy * x + cy * z];
   const cp = Math.cos(pitch), sp = Math.sin(pitch); [y, z] = [cp * (y - 1) - sp * z, sp * (y - 1) + cp * z];
-  const s = 420 / (z + 5); return [cv.width / 2 + s * x, cv.height * 0.55 - s * y, z];
+  const s = 560 / (z + 4); return [cv.width / 2 + s * x, cv.height * 0.5 - s * y, z + 4];
 }
 function draw() {
   const t = audio.currentTime; let f = Math.round((t - M.start) * M.fps); f = Math.max(0, Math.min(nF - 1, f));
   const root = joint(f, 0); g.clearRect(0, 0, cv.width, cv.height);
   g.strokeStyle = '#3a4050'; g.lineWidth = 1;  // floor grid around the dancer
-  for (let i = -4; i <= 4; i++) for (const [a, b] of [[[i, 0, -4], [i, 0, 4]], [[-4, 0, i], [4, 0, i]]]) {
+  for (let i = -3; i <= 3; i++) for (const [a, b] of [[[i, 0, -3], [i, 0, 3]], [[-3, 0, i], [3, 0, i]]]) {
     const p = project([a[0] + Math.round(root[0]), 0, a[2] + Math.round(root[2])], root),
           q = project([b[0] + Math.round(root[0]), 0, b[2] + Math.round(root[2])], root);
+    if (p[2] < 0.5 || q[2] < 0.5) continue;  // behind or too close to the camera: skip, don't wrap
     g.beginPath(); g.moveTo(p[0], p[1]); g.lineTo(q[0], q[1]); g.stroke(); }
   g.lineCap = 'round'; g.lineWidth = 6; g.strokeStyle = '#f0c36a';
   for (let j = 1; j < J; j++) { const pj = M.parents[j]; if (pj < 0) continue;
