@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 
 #include "core/ops_util.h"
 
@@ -29,12 +30,12 @@ namespace choreo::kernels {
 namespace {
 
 constexpr index_t kRowBand = 16;  // forward: output rows per work item
-constexpr index_t kDwBand = 4;    // weight gradient: output rows per pass (their input rows stay in L1/L2)
+constexpr index_t kDwBand = 8;    // weight gradient: output rows per pass (their packed dout stays in L1)
 constexpr index_t kGroups = 16;   // batch groups for weight-gradient partials (a function of N only)
 constexpr int kMaxNV = 6;         // vectors per register tile (6 × 16 = 96 columns)
 
 // Per-thread scratch that only grows: no allocation in the steady state.
-thread_local Buffer tl_pad, tl_acc, tl_wpack, tl_partial;
+thread_local Buffer tl_pad, tl_acc, tl_wpack, tl_partial, tl_dpack;
 float* grow(Buffer& b, index_t n) {
   if (b.size() < n) b = Buffer(n);
   return b.data();
@@ -71,8 +72,11 @@ void pad_band(const float* x, index_t C, index_t H, index_t W, index_t r0, index
 // ---- forward tile: out[co0 .. co0+COB)[row][w0 .. w0+16·NV) -----------------------------------------
 // xr0: padded band at column w0, local row `lo` of the output band; wp: weights packed
 // [Ci, KH, KW, Co]. Taps are summed in (ci, kh, kw) order onto the bias (or onto out when accumulating).
-template <int COB, int NV>
-inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wp,
+// KHC/KWC: the kernel size when known at compile time (0: use KH/KW) — a fixed size lets GCC unroll
+// the taps and keep all COB·NV accumulators in registers across them (with runtime loops it spilled
+// part of the tile at every kernel row).
+template <int COB, int NV, int KHC, int KWC>
+inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH_, int KW_, const float* wp,
                      index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias,
                      bool accumulate) {
   __m512 acc[COB][NV];
@@ -85,6 +89,7 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
         acc[c][j] = _mm512_set1_ps(bias ? bias[co0 + c] : 0.0f);
       }
     }
+  const int KH = KHC ? KHC : KH_, KW = KWC ? KWC : KW_;
   for (index_t ci = 0; ci < Ci; ++ci)
     for (int kh = 0; kh < KH; ++kh) {
       const float* xr = xr0 + (ci * rows + kh) * Wp;
@@ -109,22 +114,26 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
     }
 }
 
-template <int COB>
+template <int COB, int KHC, int KWC>
 void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wp,
                  index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias, bool acc) {
+#define CHOREO_FWD_TILE(NVv) \
+  fwd_tile<COB, NVv, KHC, KWC>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc)
   switch (nv) {
-    case 1: return fwd_tile<COB, 1>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
-    case 2: return fwd_tile<COB, 2>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
-    case 3: return fwd_tile<COB, 3>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
-    case 4: return fwd_tile<COB, 4>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
-    case 5: return fwd_tile<COB, 5>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
-    default: return fwd_tile<COB, 6>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc);
+    case 1: return CHOREO_FWD_TILE(1);
+    case 2: return CHOREO_FWD_TILE(2);
+    case 3: return CHOREO_FWD_TILE(3);
+    case 4: return CHOREO_FWD_TILE(4);
+    case 5: return CHOREO_FWD_TILE(5);
+    default: return CHOREO_FWD_TILE(6);
   }
+#undef CHOREO_FWD_TILE
 }
 
 // out [N, Co, H, W] (=|+=) conv(in [N, Ci, H, W], packed weights wp [Ci, KH, KW, Co]) + bias.
 // One work item per (sample, band of kRowBand output rows); each owns its block of out.
-void direct_conv(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
+template <int KHC, int KWC>
+void direct_conv_k(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
                  index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate) {
   const index_t Wp = padded_pitch(W), nvt = (W + 15) / 16, nbands = (H + kRowBand - 1) / kRowBand;
   const index_t items = N * nbands, plane = H * W;
@@ -144,36 +153,71 @@ void direct_conv(float* out, const float* in, const float* wp, const float* bias
         const index_t cob = nv >= 4 ? 4 : 8;
         index_t co0 = 0;
         for (; co0 + cob <= Co; co0 += cob) {
-          if (cob == 4) fwd_tile_nv<4>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
-          else fwd_tile_nv<8>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+          if (cob == 4) fwd_tile_nv<4, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+          else fwd_tile_nv<8, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
         }
         for (; co0 < Co; ++co0)
-          fwd_tile_nv<1>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+          fwd_tile_nv<1, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
       }
   }
 }
 
+// The kernel sizes the models use get their own unrolled instance; others run the generic loops.
+void direct_conv(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
+                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate) {
+  const auto run = [&](auto kh, auto kw) {
+    direct_conv_k<decltype(kh)::value, decltype(kw)::value>(out, in, wp, bias, N, Ci, Co, H, W, KH, KW, ph, pw,
+                                                            accumulate);
+  };
+  using I0 = std::integral_constant<int, 0>;
+  using I1 = std::integral_constant<int, 1>;
+  using I3 = std::integral_constant<int, 3>;
+  using I5 = std::integral_constant<int, 5>;
+  if (KH == 3 && KW == 3) run(I3{}, I3{});
+  else if (KH == 1 && KW == 1) run(I1{}, I1{});
+  else if (KH == 1 && KW == 3) run(I1{}, I3{});
+  else if (KH == 1 && KW == 5) run(I1{}, I5{});
+  else run(I0{}, I0{});
+}
+
 // ---- weight gradient ------------------------------------------------------------------------------
-// acc (per-lane partial sums, layout [Co, Ci, KH, KW, 16]) for channels co0.., input channel ci, row kh:
-// += Σ over nrows output rows and column vectors [j0, j1) of dout[co] · x shifted by (kh, kw).
-// MASKED: the one partial vector at the end of a row (dout loaded with `tail`, zero beyond W). The
-// unmasked version lets GCC fold the dout loads into the FMAs; forcing them into registers (asm or
-// masks) makes it keep a memory copy of the accumulators in sync instead, which is far slower.
-template <int COB, int KW, bool MASKED>
-inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t Wp, const float* d0, index_t oplane,
-                    index_t W, index_t nrows, index_t j0, index_t j1, __mmask16 tail) {
+// The band's dout rows are first packed per block of COB output channels as [r][j][c][16] (the tail
+// vector of a row zero-filled), so a register tile reads its COB dout vectors from one contiguous,
+// L1-resident run. Read in place they are H·W floats apart — a multiple of 4 KiB at the U-Net's
+// sizes — and the 8 streams fought over the same L1 sets: the kernel ran at half the speed.
+template <int COB>
+void dw_pack(float* dpk, const float* d0, index_t oplane, index_t W, index_t nrows, index_t nvt, __mmask16 tail) {
+  for (index_t r = 0; r < nrows; ++r)
+    for (index_t j = 0; j < nvt; ++j)
+      for (int c = 0; c < COB; ++c) {
+        const float* src = d0 + c * oplane + r * W + 16 * j;
+        _mm512_store_ps(dpk + ((r * nvt + j) * COB + c) * 16,
+                        j == nvt - 1 ? _mm512_maskz_loadu_ps(tail, src) : _mm512_loadu_ps(src));
+      }
+}
+
+// acc (per-lane partial sums, layout [Co, Ci, KH, KW, 16]) for COB channels, one (ci, kh) input row:
+// += Σ over the band's rows and column vectors of dout[co] · x shifted by kw. Both operands are
+// loaded into registers once (keep_in_register): folded into the FMAs, each dout vector would be
+// loaded KW times and the tile would be load-bound.
+template <int COB, int KW>
+inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t Wp, const float* dpk, index_t nrows,
+                    index_t nvt) {
   __m512 a[COB][KW];
   for (int c = 0; c < COB; ++c)
     for (int k = 0; k < KW; ++k) a[c][k] = _mm512_setzero_ps();
   for (index_t r = 0; r < nrows; ++r) {
     const float* xr = xr0 + r * Wp;
-    const float* dr = d0 + r * W;
-    for (index_t j = j0; j < j1; ++j) {
+    for (index_t j = 0; j < nvt; ++j) {
       __m512 xv[KW];
-      for (int k = 0; k < KW; ++k) xv[k] = _mm512_loadu_ps(xr + 16 * j + k);
+      for (int k = 0; k < KW; ++k) {
+        xv[k] = _mm512_loadu_ps(xr + 16 * j + k);
+        keep_in_register(xv[k]);
+      }
+      const float* dp = dpk + (r * nvt + j) * COB * 16;
       for (int c = 0; c < COB; ++c) {
-        const float* dp = dr + c * oplane + 16 * j;
-        const __m512 d = MASKED ? _mm512_maskz_loadu_ps(tail, dp) : _mm512_loadu_ps(dp);
+        __m512 d = _mm512_load_ps(dp + 16 * c);
+        keep_in_register(d);
         for (int k = 0; k < KW; ++k) a[c][k] = _mm512_fmadd_ps(d, xv[k], a[c][k]);
       }
     }
@@ -185,25 +229,24 @@ inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t Wp, 
     }
 }
 
-template <int COB, int KW>
-inline void dw_block(float* accp, index_t cstride, const float* xr0, index_t Wp, const float* d0, index_t oplane,
-                     index_t W, index_t nrows, __mmask16 tail) {
-  const index_t full = W / 16;
-  if (full > 0) dw_pass<COB, KW, false>(accp, cstride, xr0, Wp, d0, oplane, W, nrows, 0, full, tail);
-  if (W % 16) dw_pass<COB, KW, true>(accp, cstride, xr0, Wp, d0, oplane, W, nrows, full, full + 1, tail);
-}
-
+// One band of nrows output rows: for each block of COB output channels (its packed dout stays in L1),
+// every (ci, kh) row of the padded input band streams past the same register tile.
 template <int KW>
-void dw_channels(float* acc, index_t Ci, index_t KH, index_t ci, index_t kh, index_t Co, const float* xr0, index_t Wp,
-                 const float* d0, index_t oplane, index_t W, index_t nrows, index_t nvt, __mmask16 tail) {
+void dw_band(float* acc, index_t Ci, index_t KH, index_t Co, const float* xp, index_t rows, index_t Wp,
+             const float* d0, index_t oplane, index_t W, index_t nrows, __mmask16 tail, float* dpk) {
   constexpr int COB = KW == 1 ? 16 : KW == 3 ? 8 : KW == 5 ? 4 : 3;
-  const index_t cstride = Ci * KH * KW * 16;
-  float* base = acc + (ci * KH + kh) * KW * 16;
+  const index_t cstride = Ci * KH * KW * 16, nvt = (W + 15) / 16;
+  auto channels = [&](auto cob, index_t co0) {
+    constexpr int B = decltype(cob)::value;
+    dw_pack<B>(dpk, d0 + co0 * oplane, oplane, W, nrows, nvt, tail);
+    for (index_t ci = 0; ci < Ci; ++ci)
+      for (index_t kh = 0; kh < KH; ++kh)
+        dw_pass<B, KW>(acc + co0 * cstride + (ci * KH + kh) * KW * 16, cstride, xp + (ci * rows + kh) * Wp, Wp, dpk,
+                       nrows, nvt);
+  };
   index_t co0 = 0;
-  for (; co0 + COB <= Co; co0 += COB)
-    dw_block<COB, KW>(base + co0 * cstride, cstride, xr0, Wp, d0 + co0 * oplane, oplane, W, nrows, tail);
-  for (; co0 < Co; ++co0)
-    dw_block<1, KW>(base + co0 * cstride, cstride, xr0, Wp, d0 + co0 * oplane, oplane, W, nrows, tail);
+  for (; co0 + COB <= Co; co0 += COB) channels(std::integral_constant<int, COB>{}, co0);
+  for (; co0 < Co; ++co0) channels(std::integral_constant<int, 1>{}, co0);
 }
 
 // dweight [Co, Ci, KH, KW] += Σ_n dout[n] ⋆ x[n]: per batch group one per-lane accumulator, reduced to
@@ -211,6 +254,7 @@ void dw_channels(float* acc, index_t Ci, index_t KH, index_t ci, index_t kh, ind
 void direct_dweight(float* dweight, const float* dout, const float* x, index_t N, index_t Ci, index_t Co, index_t H,
                     index_t W, int KH, int KW, int ph, int pw) {
   const index_t WL = Co * Ci * KH * KW, G = std::min(N, kGroups), Wp = padded_pitch(W), nvt = (W + 15) / 16;
+  constexpr index_t kMaxCOB = 16;
   const index_t plane = H * W;
   const __mmask16 tail = tail_mask(W);
   float* partial = grow(tl_partial, G * WL);
@@ -223,18 +267,15 @@ void direct_dweight(float* dweight, const float* dout, const float* x, index_t N
       for (index_t oh0 = 0; oh0 < H; oh0 += kDwBand) {
         const index_t nrows = std::min(kDwBand, H - oh0), rows = nrows + KH - 1;
         float* xp = grow(tl_pad, Ci * rows * Wp);
+        float* dpk = grow(tl_dpack, kMaxCOB * nrows * nvt * 16);
         pad_band(x + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
         const float* d0 = dout + n * Co * plane + oh0 * W;
-        for (index_t ci = 0; ci < Ci; ++ci)
-          for (index_t kh = 0; kh < KH; ++kh) {
-            const float* xr0 = xp + (ci * rows + kh) * Wp;
-            switch (KW) {
-              case 1: dw_channels<1>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
-              case 3: dw_channels<3>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
-              case 5: dw_channels<5>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
-              default: dw_channels<7>(acc, Ci, KH, ci, kh, Co, xr0, Wp, d0, plane, W, nrows, nvt, tail); break;
-            }
-          }
+        switch (KW) {
+          case 1: dw_band<1>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
+          case 3: dw_band<3>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
+          case 5: dw_band<5>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
+          default: dw_band<7>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
+        }
       }
     float* pg = partial + gi * WL;
     for (index_t i = 0; i < WL; ++i) pg[i] = _mm512_reduce_add_ps(_mm512_loadu_ps(acc + 16 * i));

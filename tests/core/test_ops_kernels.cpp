@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "core/kernels.h"
+#include "core/kernels_direct.h"
 #include "tests/core/test_ops_util.h"
 
 using namespace choreo;
@@ -107,6 +108,45 @@ TEST_CASE("kernels: conv1d 3x14x200 matches the reference (pad, stride, dilation
   SECTION("k4 stride 2 pad 1") { check_conv2d(k::conv1d_geom(3, 14, 200, 16, 4, 2, 1, 1), true); }
   SECTION("k1") { check_conv2d(k::conv1d_geom(3, 14, 200, 16, 1, 1, 0, 1), true); }
 }
+
+#if defined(__AVX512F__)
+namespace {
+// The direct AVX-512 kernels called on their own, at edge geometries: channel counts that leave
+// remainders after every register block, rows past one band, widths with a tail vector and more
+// than one register tile per row, and the generic (not unrolled) kernel-size path.
+void check_direct(k::ConvGeom g) {
+  g.finish();
+  REQUIRE(k::conv_direct_ok(g));
+  const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Co * g.Ci * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
+  Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
+  Vec y0 = zeros(ny), y1 = zeros(ny);
+  k::conv_direct_forward(y0.data(), x.data(), w.data(), b.data(), g);
+  k::conv2d_forward_ref(y1.data(), x.data(), w.data(), b.data(), g);
+  CHECK(rel_err(y0, y1) < kTol);
+  Vec dx0 = prefilled(nx), dw0 = prefilled(nw), db0 = prefilled(g.Co), dx1 = dx0, dw1 = dw0, db1 = db0;
+  k::conv_direct_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
+  k::conv2d_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
+  CHECK(rel_err(dx0, dx1) < kTol);
+  CHECK(rel_err(dw0, dw1) < kTol);
+  CHECK(rel_err(db0, db1) < kTol);
+}
+k::ConvGeom geom(index_t N, index_t Ci, index_t Co, index_t H, index_t W, index_t KH, index_t KW) {
+  k::ConvGeom g;
+  g.N = N, g.Ci = Ci, g.Co = Co, g.H = H, g.W = W, g.KH = KH, g.KW = KW;
+  g.ph = static_cast<int>((KH - 1) / 2), g.pw = static_cast<int>((KW - 1) / 2);
+  return g;
+}
+}  // namespace
+
+TEST_CASE("kernels: direct convs match the reference at edge geometries", "[kernels]") {
+  SECTION("3x3, Co 13, H 21, W 115 (tail vector, two tiles per row)") { check_direct(geom(3, 5, 13, 21, 115, 3, 3)); }
+  SECTION("3x3, batch 20 (more samples than weight-gradient groups)") { check_direct(geom(20, 2, 3, 5, 16, 3, 3)); }
+  SECTION("1x1, Co 19, W 17") { check_direct(geom(2, 7, 19, 3, 17, 1, 1)); }
+  SECTION("1-d k3, Co 9, W 50") { check_direct(geom(2, 6, 9, 1, 50, 1, 3)); }
+  SECTION("1-d k5, Co 6, W 33") { check_direct(geom(2, 4, 6, 1, 33, 1, 5)); }
+  SECTION("5x7 (generic kernel-size path), W 20") { check_direct(geom(2, 3, 5, 9, 20, 5, 7)); }
+}
+#endif
 
 TEST_CASE("kernels: conv_transpose2d 2x32x12x8 and 2x4x64x64 match the reference", "[kernels]") {
   struct Case { index_t k; int s, p; };
