@@ -5,7 +5,7 @@ For each thread count (default 1 and 2) this runs the PyTorch versions of choreo
 worker subprocess, then `choreo bench --threads N --json ...`, and prints median times and the ratio
 choreo_median / torch_median per case (< 1 means choreo is faster).
 
-The PyTorch models here mirror choreo's own modules (nn/inpaint_net.h, nn/cau_predictor.h, core/ops.h):
+The PyTorch models are tools/choreo_torch.py's mirrors of choreo's own modules (nn/inpaint_net.h, nn/cau_predictor.h, core/ops.h):
 same layers, shapes, losses (choreo's geodesic loss is 2·atan2(|v|, |w|) of the relative quaternion,
 summed), optimizers and hyper-parameters, and the same timing method as choreo's harness: warm-up,
 then >= --min-reps repetitions and >= --min-seconds, median and min wall time.
@@ -83,67 +83,10 @@ def worker(args):
                 break
         return {"reps": len(ts), "median_ms": statistics.median(ts), "min_ms": min(ts)}
 
-    # -- the networks, mirroring nn/inpaint_net.h and nn/cau_predictor.h
-    def conv1d_stack(cin, cout, hidden=128, n=6, k=3):
-        chans = [cin] + [hidden] * (n - 1) + [cout]
-        layers = []
-        for i, (a, b) in enumerate(zip(chans[:-1], chans[1:])):
-            layers.append(nn.Conv1d(a, b, k, padding=k // 2))
-            if i < n - 1:
-                layers.append(nn.ReLU())
-        return nn.Sequential(*layers)
-
-    def double_conv(cin, cout):
-        return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1), nn.ReLU(),
-                             nn.Conv2d(cout, cout, 3, padding=1), nn.ReLU())
-
-    class UNet(nn.Module):
-        def __init__(self, chans, bott):
-            super().__init__()
-            self.downs = nn.ModuleList()
-            cin = 1
-            for c in chans:
-                self.downs.append(double_conv(cin, c))
-                cin = c
-            self.pool = nn.MaxPool2d(2)
-            self.bottleneck = double_conv(cin, bott)
-            self.ups, self.up_convs = nn.ModuleList(), nn.ModuleList()
-            cin = bott
-            for c in reversed(chans):
-                self.ups.append(nn.ConvTranspose2d(cin, c, 2, stride=2))
-                self.up_convs.append(double_conv(2 * c, c))
-                cin = c
-            self.head = nn.Conv2d(chans[0], 1, 1)
-
-        def forward(self, x):
-            skips = []
-            for d in self.downs:
-                x = d(x)
-                skips.append(x)
-                x = self.pool(x)
-            x = self.bottleneck(x)
-            for up, uc, s in zip(self.ups, self.up_convs, reversed(skips)):
-                x = uc(torch.cat([up(x), s], dim=1))
-            return self.head(x)
-
-    class InpaintNet(nn.Module):
-        def __init__(self, P, plan):
-            super().__init__()
-            self.frame_enc = conv1d_stack(P, 84)
-            self.unet = UNet((32, 32, 32, 32), 32) if plan == "flat32" else UNet((32, 64, 128, 256), 256)
-            self.frame_dec = conv1d_stack(84, P)
-
-        def forward(self, x):  # [N, 192, P]
-            h = self.frame_enc(x.transpose(1, 2))
-            img = F.pad(h.transpose(1, 2).unsqueeze(1), (6, 6))
-            img = self.unet(img)[..., 6:90]
-            return self.frame_dec(img.squeeze(1).transpose(1, 2)).transpose(1, 2)
-
-    def geodesic(pred, target):  # [..., 4] each; choreo's formulation (core/ops.h geodesic_loss)
-        q = pred / pred.norm(dim=-1, keepdim=True)
-        w = q[..., 0] * target[..., 0] + (q[..., 1:] * target[..., 1:]).sum(-1)
-        v = q[..., :1] * target[..., 1:] - target[..., :1] * q[..., 1:] - torch.linalg.cross(q[..., 1:], target[..., 1:])
-        return (2 * torch.atan2(v.norm(dim=-1), w.abs())).sum()
+    # -- the networks: tools/choreo_torch.py mirrors nn/inpaint_net.h and nn/cau_predictor.h module for
+    # module (the same file the checkpoint-loading test uses), and choreo's geodesic loss
+    sys.path.insert(0, os.path.join(REPO, "tools"))
+    from choreo_torch import CAU_DEFAULT, CAUPredictor, InpaintNet, geodesic_loss, inpaint_config
 
     def motion_batch(N, P, gen):
         gt = torch.randn(N, 192, P, generator=gen)
@@ -154,33 +97,6 @@ def worker(args):
         x = gt.clone()
         x[:, 64:128] = 0
         return x, gt
-
-    class CAUPredictor(nn.Module):
-        def __init__(self):
-            super().__init__()
-            layers, cin = [], 14
-            for c in (32, 32, 64, 64, 64):
-                layers += [nn.Conv1d(cin, c, 5, stride=2, padding=2), nn.ReLU()]
-                cin = c
-            self.enc = nn.Sequential(*layers)
-            self.enc_mlp = nn.Sequential(nn.Linear(64 * 32, 64), nn.ReLU())
-            self.emb = nn.Embedding(167, 128)
-            self.fuse = nn.Sequential(nn.Linear(192, 192), nn.ReLU())
-            self.gru = nn.GRU(192, 64, batch_first=True)
-            self.out = nn.Linear(64, 167)
-
-        def encode(self, w):  # [N, 14, 1000] -> [N, 64]
-            return self.enc_mlp(self.enc(w).flatten(1))
-
-        def forward(self, windows, y_prev):
-            B, T = y_prev.shape
-            m = self.encode(windows.reshape(B * T, 14, 1000)).view(B, T, -1)
-            h, _ = self.gru(self.fuse(torch.cat([m, self.emb(y_prev)], dim=-1)))
-            return F.log_softmax(self.out(h), dim=-1)
-
-        def step(self, m_t, y, h):
-            o, h = self.gru(self.fuse(torch.cat([m_t, self.emb(y)], dim=-1)).unsqueeze(1), h)
-            return F.log_softmax(self.out(o[:, 0]), dim=-1), h
 
     # -- the cases (names as in `choreo bench --list`)
     cases = {}
@@ -219,17 +135,18 @@ def worker(args):
 
     def geo():
         pred.grad = None
-        geodesic(pred, target).backward()
+        geodesic_loss(pred, target).backward()
 
     cases["geodesic_fwd_bwd"] = geo
 
     def add_inpaint(part, plan):
         P = 96 if part == "joint" else 7
+        cfg = inpaint_config(part, "flat32" if plan == "flat32" else "32-64-128-256")
         tag = "inpaint_" + part + ("" if plan == "flat32" else "_unet256")
         gen = torch.Generator().manual_seed(0)
 
         def make_train():
-            model = InpaintNet(P, plan).train()
+            model = InpaintNet(cfg).train()
             x, gt = motion_batch(48, P, gen)
             opt = torch.optim.Adam(model.parameters(), lr=1e-3)
             gtq = gt.view(48, 192, 24, 4)
@@ -237,7 +154,7 @@ def worker(args):
             def step():
                 opt.zero_grad(set_to_none=False)
                 out = model(x)
-                loss = geodesic(out.view(48, 192, 24, 4), gtq) if P == 96 else F.l1_loss(out, gt)
+                loss = geodesic_loss(out.view(48, 192, 24, 4), gtq) if P == 96 else F.l1_loss(out, gt)
                 loss.backward()
                 opt.step()
             return step
@@ -245,7 +162,7 @@ def worker(args):
         cases[tag + "_train"] = ("lazy", make_train)
         for N in (1, 48):
             def make_infer(N=N):
-                model = InpaintNet(P, plan).eval()
+                model = InpaintNet(cfg).eval()
                 x, _ = motion_batch(N, P, gen)
 
                 def fwd():
@@ -259,7 +176,7 @@ def worker(args):
             add_inpaint(part, plan)
 
     def make_cau_train():
-        model = CAUPredictor().train()
+        model = CAUPredictor(CAU_DEFAULT).train()
         windows = torch.randn(8, 60, 14, 1000)
         tgt = torch.randint(0, 167, (8, 60))
         y_prev = torch.cat([torch.full((8, 1), 164), tgt[:, :-1]], dim=1)
@@ -273,14 +190,14 @@ def worker(args):
         return step
 
     def make_cau_infer():
-        model = CAUPredictor().eval()
+        model = CAUPredictor(CAU_DEFAULT).eval()
         windows = torch.randn(60, 1, 14, 1000)
 
         def infer():
             with torch.no_grad():
                 y, h = torch.tensor([164]), None
                 for t in range(60):
-                    logp, h = model.step(model.encode(windows[t]), y, h)
+                    logp, h = model.step(model.enc(windows[t]), y, h)
                     y = logp.argmax(-1)
         return infer
 
