@@ -208,6 +208,7 @@ inline void group_range(index_t N, index_t G, index_t gi, index_t& begin, index_
 void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
   // Stride-1 "same" convs with W >= 16 go to the direct AVX-512 kernels (kernels_direct.h).
   if (conv_direct_ok(g)) return conv_direct_forward(out, inp, weight, bias, g);
+  if (conv_polyphase_ok(g)) return conv_polyphase_forward(out, inp, weight, bias, g);
   const Patch pt = conv_patch(g);
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W;
   const bool big = conv_macs(g) > kParallelMacs;
@@ -238,6 +239,7 @@ void conv2d_forward(real* out, const real* inp, const real* weight, const real* 
 void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
                      const ConvGeom& g) {
   if (conv_direct_ok(g)) return conv_direct_backward(dinp, dweight, dbias, dout, inp, weight, g);
+  if (conv_polyphase_ok(g)) return conv_polyphase_backward(dinp, dweight, dbias, dout, inp, weight, g);
   const Patch pt = conv_patch(g);
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W, WL = g.Co * CK;
   const bool ident = pt.identity();

@@ -31,6 +31,7 @@ namespace {
 
 constexpr index_t kRowBand = 16;  // forward: output rows per work item
 constexpr index_t kDwBand = 8;    // weight gradient: output rows per pass (their packed dout stays in L1)
+constexpr index_t kDwSamples = 16;  // 1-d weight gradient: samples per pass (one row each)
 constexpr index_t kGroups = 16;   // batch groups for weight-gradient partials (a function of N only)
 constexpr int kMaxNV = 6;         // vectors per register tile (6 × 16 = 96 columns)
 
@@ -65,6 +66,17 @@ void pad_band(const float* x, index_t C, index_t H, index_t W, index_t r0, index
       }
       std::memset(d, 0, sizeof(float) * static_cast<size_t>(pw));
       std::memcpy(d + pw, x + (c * H + ih) * W, sizeof(float) * static_cast<size_t>(W));
+      std::memset(d + pw + W, 0, sizeof(float) * static_cast<size_t>(Wp - pw - W));
+    }
+}
+
+// 1-d (H = 1): xp [C, rows, Wp] with padded row r = sample r of x [rows, C, W].
+void pad_samples(const float* x, index_t C, index_t W, index_t rows, int pw, index_t Wp, float* xp) {
+  for (index_t c = 0; c < C; ++c)
+    for (index_t r = 0; r < rows; ++r) {
+      float* d = xp + (c * rows + r) * Wp;
+      std::memset(d, 0, sizeof(float) * static_cast<size_t>(pw));
+      std::memcpy(d + pw, x + (r * C + c) * W, sizeof(float) * static_cast<size_t>(W));
       std::memset(d + pw + W, 0, sizeof(float) * static_cast<size_t>(Wp - pw - W));
     }
 }
@@ -185,12 +197,14 @@ void direct_conv(float* out, const float* in, const float* wp, const float* bias
 // vector of a row zero-filled), so a register tile reads its COB dout vectors from one contiguous,
 // L1-resident run. Read in place they are H·W floats apart — a multiple of 4 KiB at the U-Net's
 // sizes — and the 8 streams fought over the same L1 sets: the kernel ran at half the speed.
+// (Channel c, row r of the band starts at d0 + c·cstride + r·rstride.)
 template <int COB>
-void dw_pack(float* dpk, const float* d0, index_t oplane, index_t W, index_t nrows, index_t nvt, __mmask16 tail) {
+void dw_pack(float* dpk, const float* d0, index_t cstride, index_t rstride, index_t nrows, index_t nvt,
+             __mmask16 tail) {
   for (index_t r = 0; r < nrows; ++r)
     for (index_t j = 0; j < nvt; ++j)
       for (int c = 0; c < COB; ++c) {
-        const float* src = d0 + c * oplane + r * W + 16 * j;
+        const float* src = d0 + c * cstride + r * rstride + 16 * j;
         _mm512_store_ps(dpk + ((r * nvt + j) * COB + c) * 16,
                         j == nvt - 1 ? _mm512_maskz_loadu_ps(tail, src) : _mm512_loadu_ps(src));
       }
@@ -231,14 +245,15 @@ inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t Wp, 
 
 // One band of nrows output rows: for each block of COB output channels (its packed dout stays in L1),
 // every (ci, kh) row of the padded input band streams past the same register tile.
+// dout channel co, band row r: d0 + co·dc + r·dr.
 template <int KW>
 void dw_band(float* acc, index_t Ci, index_t KH, index_t Co, const float* xp, index_t rows, index_t Wp,
-             const float* d0, index_t oplane, index_t W, index_t nrows, __mmask16 tail, float* dpk) {
+             const float* d0, index_t dc, index_t dr, index_t W, index_t nrows, __mmask16 tail, float* dpk) {
   constexpr int COB = KW == 1 ? 16 : KW == 3 ? 8 : KW == 5 ? 4 : 3;
   const index_t cstride = Ci * KH * KW * 16, nvt = (W + 15) / 16;
   auto channels = [&](auto cob, index_t co0) {
     constexpr int B = decltype(cob)::value;
-    dw_pack<B>(dpk, d0 + co0 * oplane, oplane, W, nrows, nvt, tail);
+    dw_pack<B>(dpk, d0 + co0 * dc, dc, dr, nrows, nvt, tail);
     for (index_t ci = 0; ci < Ci; ++ci)
       for (index_t kh = 0; kh < KH; ++kh)
         dw_pass<B, KW>(acc + co0 * cstride + (ci * KH + kh) * KW * 16, cstride, xp + (ci * rows + kh) * Wp, Wp, dpk,
@@ -263,20 +278,36 @@ void direct_dweight(float* dweight, const float* dout, const float* x, index_t N
     float* acc = grow(tl_acc, WL * 16);
     std::memset(acc, 0, sizeof(float) * static_cast<size_t>(WL * 16));
     const index_t n0 = gi * N / G, n1 = (gi + 1) * N / G;
-    for (index_t n = n0; n < n1; ++n)
-      for (index_t oh0 = 0; oh0 < H; oh0 += kDwBand) {
-        const index_t nrows = std::min(kDwBand, H - oh0), rows = nrows + KH - 1;
-        float* xp = grow(tl_pad, Ci * rows * Wp);
-        float* dpk = grow(tl_dpack, kMaxCOB * nrows * nvt * 16);
-        pad_band(x + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
-        const float* d0 = dout + n * Co * plane + oh0 * W;
-        switch (KW) {
-          case 1: dw_band<1>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
-          case 3: dw_band<3>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
-          case 5: dw_band<5>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
-          default: dw_band<7>(acc, Ci, KH, Co, xp, rows, Wp, d0, plane, W, nrows, tail, dpk); break;
-        }
+    const auto band = [&](const float* xp, index_t rows, const float* d0, index_t dc, index_t dr, index_t nrows) {
+      float* dpk = grow(tl_dpack, kMaxCOB * nrows * nvt * 16);
+      switch (KW) {
+        case 1: dw_band<1>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
+        case 3: dw_band<3>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
+        case 5: dw_band<5>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
+        default: dw_band<7>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
       }
+    };
+    if (H == 1) {
+      // 1-d: a row holds one sample, so the band's rows are kDwSamples consecutive samples — the
+      // register tile then sums over all of them before touching the accumulators in memory.
+      // As many samples as keep a channel block's packed dout (rows · vectors · COB) near 48 vectors
+      // per channel — L1-sized, like the 2-d band of 8 rows × 6 vectors.
+      const index_t per = std::max<index_t>(1, std::min<index_t>(kDwSamples, 48 / nvt));
+      for (index_t s0 = n0; s0 < n1; s0 += per) {
+        const index_t nrows = std::min(per, n1 - s0);
+        float* xp = grow(tl_pad, Ci * nrows * Wp);
+        pad_samples(x + s0 * Ci * W, Ci, W, nrows, pw, Wp, xp);
+        band(xp, nrows, dout + s0 * Co * W, W, Co * W, nrows);
+      }
+    } else {
+      for (index_t n = n0; n < n1; ++n)
+        for (index_t oh0 = 0; oh0 < H; oh0 += kDwBand) {
+          const index_t nrows = std::min(kDwBand, H - oh0), rows = nrows + KH - 1;
+          float* xp = grow(tl_pad, Ci * rows * Wp);
+          pad_band(x + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
+          band(xp, rows, dout + n * Co * plane + oh0 * W, plane, W, nrows);
+        }
+    }
     float* pg = partial + gi * WL;
     for (index_t i = 0; i < WL; ++i) pg[i] = _mm512_reduce_add_ps(_mm512_loadu_ps(acc + 16 * i));
   }
@@ -333,20 +364,29 @@ void conv_direct_forward(real* out, const real* inp, const real* weight, const r
 #endif
 }
 
+void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, const ConvGeom& g, bool accumulate) {
+#if CHOREO_HAVE_DIRECT
+  // The input gradient is a conv of dout with the flipped, transposed kernel: packed [Co, KH, KW, Ci].
+  const index_t KK = g.KH * g.KW;
+  const int KH = static_cast<int>(g.KH), KW = static_cast<int>(g.KW);
+  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);
+  for (index_t co = 0; co < g.Co; ++co)
+    for (index_t ci = 0; ci < g.Ci; ++ci)
+      for (index_t k = 0; k < KK; ++k) wp[(co * KK + (KK - 1 - k)) * g.Ci + ci] = weight[(co * g.Ci + ci) * KK + k];
+  direct_conv(dinp, dout, wp, nullptr, g.N, g.Co, g.Ci, g.H, g.W, KH, KW, KH - 1 - g.ph, KW - 1 - g.pw, accumulate);
+#else
+  (void)dinp, (void)dout, (void)weight, (void)g, (void)accumulate;
+  throw std::logic_error("conv_direct_input_grad: not built (needs float and AVX-512)");
+#endif
+}
+
 void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
                           const real* weight, const ConvGeom& g) {
 #if CHOREO_HAVE_DIRECT
-  const index_t KK = g.KH * g.KW;
-  const int KH = static_cast<int>(g.KH), KW = static_cast<int>(g.KW);
-  if (dinp) {
-    // The input gradient is a conv of dout with the flipped, transposed kernel: packed [Co, KH, KW, Ci].
-    float* wp = grow(tl_wpack, g.Co * g.Ci * KK);
-    for (index_t co = 0; co < g.Co; ++co)
-      for (index_t ci = 0; ci < g.Ci; ++ci)
-        for (index_t k = 0; k < KK; ++k) wp[(co * KK + (KK - 1 - k)) * g.Ci + ci] = weight[(co * g.Ci + ci) * KK + k];
-    direct_conv(dinp, dout, wp, nullptr, g.N, g.Co, g.Ci, g.H, g.W, KH, KW, KH - 1 - g.ph, KW - 1 - g.pw, true);
-  }
-  if (dweight) direct_dweight(dweight, dout, inp, g.N, g.Ci, g.Co, g.H, g.W, KH, KW, g.ph, g.pw);
+  if (dinp) conv_direct_input_grad(dinp, dout, weight, g, true);
+  if (dweight)
+    direct_dweight(dweight, dout, inp, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
+                   g.pw);
   if (dbias) direct_dbias(dbias, dout, g.N, g.Co, g.H * g.W);
 #else
   (void)dinp, (void)dweight, (void)dbias, (void)dout, (void)inp, (void)weight, (void)g;

@@ -22,5 +22,14 @@ bool conv_direct_ok(const ConvGeom& g);
 void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
 void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
                           const real* weight, const ConvGeom& g);
+// The input gradient alone; accumulate = false writes dinp instead of adding (for scratch buffers).
+void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, const ConvGeom& g, bool accumulate);
+
+// Strided 1-d convs (H = KH = 1, stride s ≥ 2, s·Wo ≥ W) as a stride-1 conv over the input's s
+// polyphase components (kernels_polyphase.cpp), when that conv suits the direct kernels (Wo ≥ 16).
+bool conv_polyphase_ok(const ConvGeom& g);
+void conv_polyphase_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
+void conv_polyphase_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
+                             const real* weight, const ConvGeom& g);
 
 }  // namespace choreo::kernels

@@ -146,6 +146,19 @@ TEST_CASE("kernels: direct convs match the reference at edge geometries", "[kern
   SECTION("1-d k5, Co 6, W 33") { check_direct(geom(2, 4, 6, 1, 33, 1, 5)); }
   SECTION("5x7 (generic kernel-size path), W 20") { check_direct(geom(2, 3, 5, 9, 20, 5, 7)); }
 }
+
+TEST_CASE("kernels: strided conv1d through the polyphase split matches the reference", "[kernels]") {
+  struct Case { index_t N, Ci, L, Co, K; int s, p; };
+  for (const Case c : {Case{3, 14, 1000, 32, 5, 2, 2},   // the CAU encoder's first layer
+                       Case{2, 64, 125, 64, 5, 2, 2},    // odd length: the last phase sample is padding
+                       Case{2, 5, 200, 7, 4, 2, 1},      // even kernel: one zero tap
+                       Case{2, 3, 100, 4, 3, 3, 1}}) {   // stride 3
+    const k::ConvGeom g = k::conv1d_geom(c.N, c.Ci, c.L, c.Co, c.K, c.s, c.p, 1);
+    INFO("Ci " << c.Ci << " L " << c.L << " K " << c.K << " stride " << c.s);
+    REQUIRE(k::conv_polyphase_ok(g));
+    check_conv2d(g, true);
+  }
+}
 #endif
 
 TEST_CASE("kernels: conv_transpose2d 2x32x12x8 and 2x4x64x64 match the reference", "[kernels]") {
