@@ -12,6 +12,7 @@
 #include <cstring>
 
 #include "core/kernels_direct.h"
+#include "core/ops_util.h"
 #include "core/tensor.h"
 
 namespace choreo::kernels {
@@ -47,6 +48,7 @@ real* grow(Buffer& b, index_t n) {
 // The branch-free inner loops (full groups of s samples, then the tail) let GCC vectorise them.
 void split_phases(real* ph, const real* x, const ConvGeom& g, const Polyphase& pp) {
   const index_t L = g.W, Lo = g.Wo, s = pp.s, full = L / s;
+  CHOREO_OMP_FOR_IF(g.N * g.Ci * L > detail::kParallelMin)  // each (n, ci) writes its own phases
   for (index_t nc = 0; nc < g.N * g.Ci; ++nc) {
     const real* src = x + nc * L;
     real* d = ph + nc * s * Lo;
@@ -69,6 +71,7 @@ void split_phases(real* ph, const real* x, const ConvGeom& g, const Polyphase& p
 // The inverse scatter, ADDING into dx [N, Ci, L].
 void merge_phases_add(real* dx, const real* dph, const ConvGeom& g, const Polyphase& pp) {
   const index_t L = g.W, Lo = g.Wo, s = pp.s, full = L / s;
+  CHOREO_OMP_FOR_IF(g.N * g.Ci * L > detail::kParallelMin)  // each (n, ci) adds into its own row
   for (index_t nc = 0; nc < g.N * g.Ci; ++nc) {
     const real* src = dph + nc * s * Lo;
     real* d = dx + nc * L;

@@ -74,6 +74,8 @@ TEST_CASE("determinism: conv2d at 1 and 2 threads (batch split and single-sample
                       [](V x) { return conv2d(x[0], x[1], x[2], {1, 1}); });
   check_deterministic("conv2d batch 1 (two position chunks)", {{1, 32, 64, 80}, {8, 32, 3, 3}, {8}},
                       [](V x) { return conv2d(x[0], x[1], x[2], {1, 1}); });
+  check_deterministic("conv2d direct 3x3, batch 20, W 115", {{20, 4, 19, 115}, {6, 4, 3, 3}, {6}},
+                      [](V x) { return conv2d(x[0], x[1], x[2], {1, 1}); });
   check_deterministic("conv2d batch 20 stride 2", {{20, 4, 16, 12}, {6, 4, 3, 3}, {6}},
                       [](V x) { return conv2d(x[0], x[1], x[2], {2, 1}); });
 }
@@ -81,6 +83,10 @@ TEST_CASE("determinism: conv2d at 1 and 2 threads (batch split and single-sample
 TEST_CASE("determinism: conv1d and conv_transpose2d at 1 and 2 threads", "[determinism]") {
   check_deterministic("conv1d", {{6, 14, 1000}, {32, 14, 5}, {32}},
                       [](V x) { return conv1d(x[0], x[1], x[2], {1, 4, 2}); });
+  check_deterministic("conv1d stride 2 (polyphase split), batch 20", {{20, 14, 250}, {32, 14, 5}, {32}},
+                      [](V x) { return conv1d(x[0], x[1], x[2], {2, 2, 1}); });
+  check_deterministic("conv1d k5 direct, batch 20", {{20, 8, 100}, {8, 8, 5}, {8}},
+                      [](V x) { return conv1d(x[0], x[1], x[2], {1, 2, 1}); });
   check_deterministic("conv_transpose2d", {{5, 16, 12, 10}, {16, 8, 2, 2}, {8}},
                       [](V x) { return conv_transpose2d(x[0], x[1], x[2], {2, 0}); });
   check_deterministic("conv 1x1 batch 3", {{3, 16, 40, 30}, {8, 16, 1, 1}, {8}},
