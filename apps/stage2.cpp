@@ -273,7 +273,7 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     rep.final_joint_loss = lj.item();
     rep.final_root_loss = lr.item();
     rep.steps++;
-    progress.tick("step", lj.item());
+    progress.tick("joint (geodesic) + root", lj.item());  // the loss shown is the joint net's
   }
   progress.done();
   InpaintReport ev = evaluate_inpaint(models, val);
