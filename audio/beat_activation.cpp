@@ -8,17 +8,27 @@
 
 namespace choreo::audio {
 
+namespace {
+FilterbankOptions resolution_filterbank(const SpectralFluxBeatOptions& opt, const FluxResolution& r) {
+  FilterbankOptions fo;
+  fo.bands_per_octave = r.bands_per_octave;
+  fo.fmin = opt.fmin;
+  fo.fmax = opt.fmax;
+  return fo;
+}
+}  // namespace
+
+void SpectralFluxBeatActivation::want(SpectrumCache& cache) const {
+  for (const FluxResolution& r : opt_.resolutions) cache.want(r.frame_size, resolution_filterbank(opt_, r));
+}
+
 std::vector<float> SpectralFluxBeatActivation::compute(SpectrumCache& cache) const {
   const int T = num_frames(cache.size(), cache.sample_rate(), cache.fps());
   std::vector<float> sum(size_t(T), 0.f);  // [T] mean-normalised flux summed over resolutions
   for (const FluxResolution& r : opt_.resolutions) {
-    const Spectrogram& spec = cache.get(r.frame_size);
-    FilterbankOptions fo;
-    fo.bands_per_octave = r.bands_per_octave;
-    fo.fmin = opt_.fmin;
-    fo.fmax = opt_.fmax;
-    const LogFilterbank fb(spec.bins, spec.bin_hz, fo);
-    const Spectrogram ls = fb.apply(spec);  // [T][bands]
+    const FilterbankOptions fo = resolution_filterbank(opt_, r);
+    const Spectrogram& ls = cache.bands(r.frame_size, fo);  // [T][bands]
+    const LogFilterbank fb(r.frame_size / 2, double(cache.sample_rate()) / r.frame_size, fo);  // for the band centres
     std::vector<float> weight(static_cast<size_t>(ls.bins));
     for (int b = 0; b < ls.bins; ++b) weight[size_t(b)] = fb.centre_hz(b) < opt_.bass_hz ? float(opt_.bass_weight) : 1.f;
     std::vector<float> flux(size_t(T), 0.f);

@@ -1,7 +1,7 @@
 // Beat activations: a per-frame (100 fps) value in [0, 1] saying how much frame t looks like a beat.
 // The tracker (dbn_beats.h) only sees this vector, so a learned activation (e.g. madmom's BLSTM
 // ensemble run from its published weights) can replace the weight-free default by implementing
-// BeatActivation; it receives the song's SpectrumCache and may request any STFT size from it.
+// BeatActivation; it receives the song's SpectrumCache and may request any STFT size and filterbank from it.
 #pragma once
 #include <memory>
 #include <string>
@@ -17,6 +17,9 @@ class BeatActivation {
   virtual std::string name() const = 0;
   // -> [frames] activation at cache.fps(), every value in [0, 1].
   virtual std::vector<float> compute(SpectrumCache& cache) const = 0;
+  // Announces (SpectrumCache::want) the spectrograms compute() will read, so that they share STFT
+  // passes with the onset activation's; optional.
+  virtual void want(SpectrumCache&) const {}
 };
 
 // Weight-free: multi-resolution log-filtered spectral flux.
@@ -48,6 +51,7 @@ class SpectralFluxBeatActivation : public BeatActivation {
   explicit SpectralFluxBeatActivation(SpectralFluxBeatOptions opt = {}) : opt_(std::move(opt)) {}
   std::string name() const override { return "spectral-flux"; }
   std::vector<float> compute(SpectrumCache& cache) const override;
+  void want(SpectrumCache& cache) const override;
 
  private:
   SpectralFluxBeatOptions opt_;

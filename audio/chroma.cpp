@@ -22,22 +22,25 @@ std::vector<float> chroma(const std::vector<float>& x, int sample_rate, const Ch
   if (T == 0) return out;
   const std::vector<float> low = decimate(x, sample_rate, opt.decimation, opt.fmax * 1.05);
   const int low_rate = sample_rate / opt.decimation;
-  const Spectrogram spec = stft_magnitude(low.data(), low.size(), low_rate, opt.frame_size, opt.fps);
   FilterbankOptions fo;
   fo.bands_per_octave = 12;
   fo.fmin = opt.fmin;
   fo.fmax = opt.fmax;
   fo.normalise = true;
-  const LogFilterbank fb(spec.bins, spec.bin_hz, fo);
+  const LogFilterbank fb(opt.frame_size / 2, double(low_rate) / opt.frame_size, fo);
   const float to_amplitude = 4.f / float(opt.frame_size);  // Hann: a sine of amplitude A peaks at A * N / 4
-  const Spectrogram bands = fb.apply(spec, true, opt.log_mul * to_amplitude, 1.f);  // [frames][bands]
   std::vector<int> pc(static_cast<size_t>(fb.bands()));
   for (int b = 0; b < fb.bands(); ++b) pc[size_t(b)] = pitch_class(fb.centre_hz(b));
-  const int F = std::min(T, bands.frames);
+  const int F = std::min(T, num_frames(low.size(), low_rate, opt.fps));
+  // Streamed frame by frame (no full spectrogram kept); all-zero frames keep log10(1 + 0) = 0 bands.
+  std::vector<float> bands(size_t(F) * size_t(fb.bands()), 0.f);  // [F][bands]
+  for_each_stft_frame(low.data(), low.size(), low_rate, opt.frame_size, opt.fps, [&](int k, const float* mag) {
+    if (k < F) fb.apply_frame(mag, &bands[size_t(k) * size_t(fb.bands())], true, opt.log_mul * to_amplitude, 1.f);
+  });
   for (int t = 0; t < F; ++t) {
     float* o = &out[size_t(t) * 12];
-    const float* r = bands.row(t);
-    for (int b = 0; b < bands.bins; ++b) o[pc[size_t(b)]] += r[b];
+    const float* r = &bands[size_t(t) * size_t(fb.bands())];
+    for (int b = 0; b < fb.bands(); ++b) o[pc[size_t(b)]] += r[b];
     const float mx = *std::max_element(o, o + 12);
     if (mx > 1e-6f)
       for (int c = 0; c < 12; ++c) o[c] /= mx;

@@ -1,6 +1,7 @@
 // libsndfile decoding to mono float (see decode.h).
 #include "audio/decode.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -104,13 +105,18 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
   for (;;) {
     const sf_count_t got = sf_readf_float(sf.f, buf.data(), block);
     if (got <= 0) break;
+    const size_t at = out.samples.size();
+    out.samples.resize(at + size_t(got));  // grows within the reserved length: no per-sample push_back
+    float* dst = out.samples.data() + at;
     if (ch == 1) {
-      out.samples.insert(out.samples.end(), buf.begin(), buf.begin() + got);
+      std::copy(buf.begin(), buf.begin() + got, dst);
+    } else if (ch == 2) {
+      for (sf_count_t i = 0; i < got; ++i) dst[i] = (buf[size_t(2 * i)] + buf[size_t(2 * i + 1)]) * inv;
     } else {
       for (sf_count_t i = 0; i < got; ++i) {
         float s = 0.f;
         for (int c = 0; c < ch; ++c) s += buf[size_t(i * ch + c)];
-        out.samples.push_back(s * inv);
+        dst[i] = s * inv;
       }
     }
   }

@@ -2,34 +2,69 @@
 #include "audio/features.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 
 #include "audio/decode.h"
 
 namespace choreo::audio {
+namespace {
+
+// CHOREO_AUDIO_TIMING=1 prints the CPU time of each step of one song on stderr (this thread's CPU
+// time, so it is meaningful at any --jobs and on a loaded machine).
+class StepTimer {
+ public:
+  StepTimer() : on_(std::getenv("CHOREO_AUDIO_TIMING") != nullptr), last_(now()) {}
+  void step(const char* what) {
+    if (!on_) return;
+    const double t = now();
+    std::fprintf(stderr, "audio timing: %-22s %7.3f s cpu\n", what, t - last_);
+    last_ = t;
+  }
+
+ private:
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  }
+  bool on_;
+  double last_;
+};
+
+}  // namespace
 
 SongFeatures extract_features(const std::vector<float>& x, const FeatureOptions& opt) {
+  StepTimer timer;
   SongFeatures f;
   f.duration = double(x.size()) / kAnalysisRate;
   f.frames = num_frames(x.size(), kAnalysisRate, kFeatureFps);
   SpectrumCache cache(x.data(), x.size(), kAnalysisRate, kFeatureFps);
-  f.onset_act = superflux_activation(cache, opt.superflux);
-  f.onsets = pick_onsets(f.onset_act, kFeatureFps, opt.peaks);
   std::unique_ptr<BeatActivation> fallback;
   const BeatActivation* ba = opt.beat_activation;
   if (!ba) {
     fallback = default_beat_activation();
     ba = fallback.get();
   }
+  want_superflux(cache, opt.superflux);  // both activations' spectrograms from shared STFT passes
+  ba->want(cache);
+  f.onset_act = superflux_activation(cache, opt.superflux);  // runs the 2048-sample STFT pass
+  timer.step("stft 2048 + superflux");
+  f.onsets = pick_onsets(f.onset_act, kFeatureFps, opt.peaks);
   f.beat_activation_name = ba->name();
   f.beat_act = ba->compute(cache);
   f.beat_act.resize(size_t(f.frames), 0.f);
+  timer.step("beat activation");
   DbnBeatOptions dbn = opt.dbn;
   dbn.fps = kFeatureFps;
   f.beats = DbnBeatTracker(dbn).track(f.beat_act);
   f.tempo = tempo_from_beats(f.beats);
+  timer.step("dbn beat tracking");
   ChromaOptions co = opt.chroma;
   co.fps = kChromaFps;
   f.chroma = chroma(x, kAnalysisRate, co, &f.chroma_frames);
+  timer.step("chroma");
   return f;
 }
 

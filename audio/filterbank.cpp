@@ -52,18 +52,18 @@ Spectrogram LogFilterbank::apply(const Spectrogram& spec, bool log_compress, flo
   out.fps = spec.fps;
   out.bin_hz = 0;
   out.data.assign(size_t(out.frames) * size_t(out.bins), 0.f);
-  for (int f = 0; f < spec.frames; ++f) {
-    const float* in = spec.row(f);
-    float* o = out.row(f);
-    for (int b = 0; b < out.bins; ++b) {
-      const float* x = in + start_[size_t(b)];
-      const std::vector<float>& w = weights_[size_t(b)];
-      float acc = 0.f;
-      for (size_t j = 0; j < w.size(); ++j) acc += w[j] * x[j];
-      o[b] = log_compress ? std::log10(mul * acc + add) : acc;
-    }
-  }
+  for (int f = 0; f < spec.frames; ++f) apply_frame(spec.row(f), out.row(f), log_compress, mul, add);
   return out;
+}
+
+void LogFilterbank::apply_frame(const float* mag, float* out, bool log_compress, float mul, float add) const {
+  for (int b = 0; b < bands(); ++b) {
+    const float* x = mag + start_[size_t(b)];
+    const std::vector<float>& w = weights_[size_t(b)];
+    float acc = 0.f;
+    for (size_t j = 0; j < w.size(); ++j) acc += w[j] * x[j];
+    out[b] = log_compress ? std::log10(mul * acc + add) : acc;
+  }
 }
 
 }  // namespace choreo::audio

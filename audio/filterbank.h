@@ -27,6 +27,8 @@ class LogFilterbank {
   double centre_hz(int band) const { return centre_hz_[size_t(band)]; }
   // spec [frames][bins] -> [frames][bands], optionally log10(mul * x + add) compressed.
   Spectrogram apply(const Spectrogram& spec, bool log_compress = true, float mul = 1.f, float add = 1.f) const;
+  // One frame: mag [bins] -> out [bands] (what apply does to each row).
+  void apply_frame(const float* mag, float* out, bool log_compress = true, float mul = 1.f, float add = 1.f) const;
 
  private:
   int bins_;

@@ -8,15 +8,21 @@
 
 namespace choreo::audio {
 
-std::vector<float> superflux_activation(SpectrumCache& cache, const SuperFluxOptions& opt) {
-  const Spectrogram& spec = cache.get(opt.frame_size);
+namespace {
+FilterbankOptions superflux_filterbank(const SuperFluxOptions& opt) {
   FilterbankOptions fo;
   fo.bands_per_octave = opt.bands_per_octave;
   fo.fmin = opt.fmin;
   fo.fmax = opt.fmax;
   fo.normalise = false;
-  const LogFilterbank fb(spec.bins, spec.bin_hz, fo);
-  const Spectrogram logspec = fb.apply(spec);  // [frames][bands]
+  return fo;
+}
+}  // namespace
+
+void want_superflux(SpectrumCache& cache, const SuperFluxOptions& opt) { cache.want(opt.frame_size, superflux_filterbank(opt)); }
+
+std::vector<float> superflux_activation(SpectrumCache& cache, const SuperFluxOptions& opt) {
+  const Spectrogram& logspec = cache.bands(opt.frame_size, superflux_filterbank(opt));  // [frames][bands]
   const int T = logspec.frames, B = logspec.bins, r = opt.max_bins / 2;
   std::vector<float> act(size_t(T), 0.f);
   std::vector<float> maxed(static_cast<size_t>(B));  // [bands] frequency-max-filtered reference frame

@@ -32,6 +32,8 @@ struct PeakPickOptions {
   double combine = 0.03;                   // s: drop onsets this close to the previous one
 };
 
+// Announces the spectrogram superflux_activation will read (so it can share an STFT pass).
+void want_superflux(SpectrumCache& cache, const SuperFluxOptions& opt = {});
 // [frames] SuperFlux activation at cache.fps().
 std::vector<float> superflux_activation(SpectrumCache& cache, const SuperFluxOptions& opt = {});
 
