@@ -1,12 +1,14 @@
-// KissFFT-based STFT magnitudes and the per-song filterbank cache (see stft.h).
+// STFT magnitudes and the per-song filterbank cache (see stft.h).
 #include "audio/stft.h"
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include <kiss_fftr.h>
 
+#include "audio/fft.h"
 #include "audio/filterbank.h"
 
 namespace choreo::audio {
@@ -24,8 +26,11 @@ void for_each_stft_frame(const float* x, size_t n, int sample_rate, int frame_si
   if (frames == 0) return;
   std::vector<float> window(static_cast<size_t>(frame_size));  // symmetric Hann, like numpy.hanning
   for (int i = 0; i < frame_size; ++i) window[size_t(i)] = float(0.5 - 0.5 * std::cos(2.0 * M_PI * i / (frame_size - 1)));
-  kiss_fftr_cfg cfg = kiss_fftr_alloc(frame_size, 0, nullptr, nullptr);
-  if (!cfg) throw std::runtime_error("stft: cannot allocate an FFT of size " + std::to_string(frame_size));
+  // Power-of-two sizes (all the pipeline uses) take the split-format FFT (fft.h); others KissFFT.
+  const bool pow2 = frame_size >= 8 && (frame_size & (frame_size - 1)) == 0;
+  std::unique_ptr<RealFftMagnitude> fast = pow2 ? std::make_unique<RealFftMagnitude>(frame_size) : nullptr;
+  kiss_fftr_cfg cfg = pow2 ? nullptr : kiss_fftr_alloc(frame_size, 0, nullptr, nullptr);
+  if (!pow2 && !cfg) throw std::runtime_error("stft: cannot allocate an FFT of size " + std::to_string(frame_size));
   std::vector<float> frame(static_cast<size_t>(frame_size));                 // [frame_size] windowed samples
   std::vector<kiss_fft_cpx> spec(static_cast<size_t>(frame_size / 2 + 1));   // [frame_size/2 + 1] complex bins
   std::vector<float> mag(static_cast<size_t>(bins));                          // [bins]
@@ -50,15 +55,19 @@ void for_each_stft_frame(const float* x, size_t n, int sample_rate, int frame_si
         }
       }
       if (all_zero) continue;
-      kiss_fftr(cfg, frame.data(), spec.data());
-      for (int b = 0; b < bins; ++b) mag[size_t(b)] = std::sqrt(spec[size_t(b)].r * spec[size_t(b)].r + spec[size_t(b)].i * spec[size_t(b)].i);
+      if (fast) {
+        (*fast)(frame.data(), mag.data());
+      } else {
+        kiss_fftr(cfg, frame.data(), spec.data());
+        for (int b = 0; b < bins; ++b) mag[size_t(b)] = std::sqrt(spec[size_t(b)].r * spec[size_t(b)].r + spec[size_t(b)].i * spec[size_t(b)].i);
+      }
       on_frame(k, mag.data());
     }
   } catch (...) {
-    kiss_fftr_free(cfg);
+    if (cfg) kiss_fftr_free(cfg);
     throw;
   }
-  kiss_fftr_free(cfg);
+  if (cfg) kiss_fftr_free(cfg);
 }
 
 Spectrogram stft_magnitude(const float* x, size_t n, int sample_rate, int frame_size, int fps) {

@@ -1,4 +1,5 @@
-// Short-time Fourier transform magnitudes with KissFFT's real FFT, and a per-song cache of
+// Short-time Fourier transform magnitudes (fft.h for power-of-two frames, KissFFT's real FFT for
+// other even sizes), and a per-song cache of
 // log-filterbank spectrograms computed from them.
 //
 // Frames are centred (madmom's convention): frame k is centred on sample floor(k * sample_rate / fps),

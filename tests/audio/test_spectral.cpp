@@ -1,4 +1,5 @@
-// STFT framing and magnitudes, the logarithmic filterbank, and chroma on a synthetic chord pad.
+// STFT framing and magnitudes, the FFT against a plain DFT, the logarithmic filterbank, and chroma
+// on a synthetic chord pad.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -6,6 +7,7 @@
 #include <numeric>
 
 #include "audio/chroma.h"
+#include "audio/fft.h"
 #include "audio/filterbank.h"
 #include "audio/stft.h"
 #include "tests/audio/synth.h"
@@ -38,6 +40,38 @@ TEST_CASE("stft: centred frames, frame count and sine magnitude") {
   std::vector<float> z(10000, 0.f);
   const Spectrogram zs = stft_magnitude(z.data(), z.size(), 44100, 1024, 100);
   CHECK(std::all_of(zs.data.begin(), zs.data.end(), [](float v) { return v == 0.f; }));
+}
+
+TEST_CASE("fft: split-format real FFT magnitudes match a plain DFT at every power-of-two size") {
+  for (int n = 8; n <= 4096; n *= 2) {
+    std::vector<float> x(static_cast<size_t>(n));  // [n] a sine off the bin grid plus a deterministic ramp-noise
+    for (int i = 0; i < n; ++i) x[size_t(i)] = float(std::sin(0.37 * i) + 0.3 * (((i * 7919) % 1000) / 1000.0 - 0.5));
+    std::vector<float> mag(static_cast<size_t>(n / 2));
+    RealFftMagnitude fft(n);
+    fft(x.data(), mag.data());
+    double worst = 0, peak = 0;
+    for (int k = 0; k < n / 2; ++k) {
+      double re = 0, im = 0;
+      for (int i = 0; i < n; ++i) {
+        re += x[size_t(i)] * std::cos(2 * M_PI * double(k) * i / n);
+        im -= x[size_t(i)] * std::sin(2 * M_PI * double(k) * i / n);
+      }
+      worst = std::max(worst, std::abs(std::hypot(re, im) - mag[size_t(k)]));
+      peak = std::max(peak, std::hypot(re, im));
+    }
+    INFO("n " << n << " worst error " << worst << " of peak " << peak);
+    CHECK(worst <= 1e-5 * peak);
+  }
+  CHECK_THROWS_AS(RealFftMagnitude(1000), std::invalid_argument);
+  CHECK_THROWS_AS(RealFftMagnitude(4), std::invalid_argument);
+  // A non-power-of-two even frame still goes through KissFFT, with the same magnitudes.
+  std::vector<float> sine(4410);
+  for (size_t i = 0; i < sine.size(); ++i) sine[i] = float(std::sin(2 * M_PI * 1000.0 * double(i) / 44100));
+  const Spectrogram a = stft_magnitude(sine.data(), sine.size(), 44100, 2048, 100);
+  const Spectrogram b = stft_magnitude(sine.data(), sine.size(), 44100, 2000, 100);
+  const int ka = int(std::round(1000.0 / a.bin_hz)), kb = int(std::round(1000.0 / b.bin_hz));
+  CHECK(a.row(5)[ka] == Approx(2048 / 4.0).epsilon(0.2));  // (off-bin: up to 1.4 dB Hann scalloping)
+  CHECK(b.row(5)[kb] == Approx(2000 / 4.0).epsilon(0.2));
 }
 
 TEST_CASE("filterbank: madmom's log bands, unique bins, triangles") {
