@@ -58,6 +58,14 @@ SongFeatures extract_features(const std::vector<float>& x, const FeatureOptions&
   timer.step("beat activation");
   DbnBeatOptions dbn = opt.dbn;
   dbn.fps = kFeatureFps;
+  if (opt.centre_prior_on_song_tempo && dbn.prior_bpm > 0) {
+    GlobalTempoOptions g = opt.global_tempo;
+    g.fps = kFeatureFps;
+    g.min_bpm = dbn.min_bpm;
+    g.max_bpm = dbn.max_bpm;
+    const double song_bpm = estimate_global_tempo(f.beat_act, g);
+    if (song_bpm > 0) dbn.prior_bpm = song_bpm;
+  }
   f.beats = DbnBeatTracker(dbn).track(f.beat_act);
   f.tempo = tempo_from_beats(f.beats);
   timer.step("dbn beat tracking");

@@ -11,6 +11,7 @@
 #include "audio/chroma.h"
 #include "audio/dbn_beats.h"
 #include "audio/onsets.h"
+#include "audio/tempo_estimate.h"
 
 namespace choreo::audio {
 
@@ -18,9 +19,10 @@ constexpr int kFeatureFps = 100;
 constexpr int kChromaFps = 10;
 constexpr int kModelChannels = 14;
 
-// The tracker as the pipeline runs it: madmom's DBN plus a weak log-normal tempo prior (90 bpm,
-// one octave, weight 0.3 per frame); the weight-free activation needs it to pick the beat level
-// on real music (see docs/audio.md for the table with and without it).
+// The tracker as the pipeline runs it: madmom's DBN plus a weak log-normal tempo prior (one
+// octave wide, weight 0.3 per frame) centred on the song's own dominant tempo (tempo_estimate.h;
+// 90 bpm if that is undefined). The weight-free activation needs it to pick the beat level on real
+// music and to keep it through the song (see docs/audio.md for the table with and without it).
 inline DbnBeatOptions pipeline_dbn_options() {
   DbnBeatOptions o;
   o.prior_bpm = 90.0;
@@ -33,6 +35,10 @@ struct FeatureOptions {
   SuperFluxOptions superflux;
   PeakPickOptions peaks;
   DbnBeatOptions dbn = pipeline_dbn_options();
+  // Centre the tracker's tempo prior on the song's own dominant tempo (tempo_estimate.h) instead of
+  // the fixed prior_bpm; the fixed centre is used for silent songs.
+  bool centre_prior_on_song_tempo = true;
+  GlobalTempoOptions global_tempo;
   ChromaOptions chroma;
   const BeatActivation* beat_activation = nullptr;  // nullptr: the weight-free default
 };

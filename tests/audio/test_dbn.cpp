@@ -1,8 +1,12 @@
 // The DBN tracker on hand-made activations: state space size, beats on impulses, tempo changes,
-// thresholding (silence gives no beats).
+// thresholding (silence gives no beats); the global tempo estimate that centres its prior.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 #include "audio/dbn_beats.h"
+#include "audio/tempo_estimate.h"
 
 using namespace choreo::audio;
 
@@ -54,4 +58,33 @@ TEST_CASE("dbn: tempo from beats resolves below one frame and ignores a dropped 
   b.erase(b.begin() + 20);
   CHECK(tempo_from_beats(b) == Approx(141.0).epsilon(0.005));
   CHECK(tempo_from_beats({1.0}) == 0.0);
+}
+
+namespace {
+// [frames] impulses of height `beat` every `period` frames, plus `off` half-way between them.
+std::vector<float> pulse_train(int frames, int period, float beat, float off) {
+  std::vector<float> a(static_cast<size_t>(frames), 0.f);
+  for (int t = 0; t < frames; t += period) {
+    a[size_t(t)] = beat;
+    if (t + period / 2 < frames) a[size_t(t + period / 2)] = std::max(a[size_t(t + period / 2)], off);
+  }
+  return a;
+}
+}  // namespace
+
+TEST_CASE("tempo estimate: the beat level of kicks with weaker off-beats, 70-120 bpm") {
+  // (Faster strictly periodic trains come out at half tempo: the half-period credit then matches
+  // the beat itself. The tracker's prior is one octave wide, so its observation model still puts
+  // every kick on a beat there: the synthetic accuracy tests up to 200 bpm cover that.)
+  for (int period : {50, 60, 70, 86}) {  // 120 .. 69.8 bpm
+    const double bpm = estimate_global_tempo(pulse_train(6000, period, 1.f, 0.5f));
+    INFO("period " << period << " frames, estimate " << bpm << " bpm");
+    CHECK(bpm == Approx(6000.0 / period).epsilon(0.001));
+  }
+}
+
+TEST_CASE("tempo estimate: silence and too-short activations give 0") {
+  CHECK(estimate_global_tempo(std::vector<float>(5000, 0.f)) == 0.0);
+  CHECK(estimate_global_tempo(std::vector<float>(50, 1.f)) == 0.0);
+  CHECK(estimate_global_tempo({}) == 0.0);
 }
