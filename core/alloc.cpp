@@ -1,10 +1,10 @@
-// Caching allocator: see alloc.h for why.
+// Caching allocators: see alloc.h for why.
 #include "core/alloc.h"
 
+#include <array>
 #include <cstdlib>
 #include <map>
 #include <mutex>
-#include <new>
 #include <vector>
 
 namespace choreo {
@@ -22,6 +22,30 @@ Cache& cache() {
 }
 
 std::size_t rounded(std::size_t bytes) { return (bytes + 63) / 64 * 64; }
+
+// ---- small-object pool ----
+// One free list per 16-byte size class. A free block stores the next pointer in its own first bytes
+// (an intrusive list), so pushing and popping never allocates.
+constexpr std::size_t kPoolGrain = 16;
+constexpr std::size_t kPoolClasses = kPoolMaxBytes / kPoolGrain;
+static_assert(kPoolGrain % alignof(std::max_align_t) == 0, "size classes keep malloc's alignment");
+
+struct FreeBlock {
+  FreeBlock* next;
+};
+struct PoolClass {
+  std::mutex mu;
+  FreeBlock* head = nullptr;
+  long system_allocs = 0, hits = 0;
+};
+struct Pool {
+  std::array<PoolClass, kPoolClasses> classes;
+};
+Pool& pool() {
+  static Pool* p = new Pool();  // never destroyed, like the tensor cache
+  return *p;
+}
+std::size_t pool_class(std::size_t bytes) { return (bytes == 0 ? 0 : (bytes - 1) / kPoolGrain); }
 
 }  // namespace
 
@@ -59,19 +83,68 @@ void cached_free(void* p, std::size_t bytes) {
   c.stats.bytes_in_use -= n;
 }
 
+void* pool_alloc(std::size_t bytes) {
+  if (bytes > kPoolMaxBytes) return ::operator new(bytes);
+  PoolClass& pc = pool().classes[pool_class(bytes)];
+  {
+    std::lock_guard<std::mutex> lock(pc.mu);
+    if (FreeBlock* b = pc.head) {
+      pc.head = b->next;
+      pc.hits++;
+      return b;
+    }
+    pc.system_allocs++;
+  }
+  // The full class size, so any request of this class can reuse the block later.
+  void* p = std::malloc((pool_class(bytes) + 1) * kPoolGrain);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+
+void pool_free(void* p, std::size_t bytes) noexcept {
+  if (!p) return;
+  if (bytes > kPoolMaxBytes) {
+    ::operator delete(p);
+    return;
+  }
+  PoolClass& pc = pool().classes[pool_class(bytes)];
+  std::lock_guard<std::mutex> lock(pc.mu);
+  FreeBlock* b = static_cast<FreeBlock*>(p);
+  b->next = pc.head;
+  pc.head = b;
+}
+
 AllocStats alloc_stats() {
-  Cache& c = cache();
-  std::lock_guard<std::mutex> lock(c.mu);
-  return c.stats;
+  AllocStats s;
+  {
+    Cache& c = cache();
+    std::lock_guard<std::mutex> lock(c.mu);
+    s = c.stats;
+  }
+  for (PoolClass& pc : pool().classes) {
+    std::lock_guard<std::mutex> lock(pc.mu);
+    s.pool_system_allocs += pc.system_allocs;
+    s.pool_hits += pc.hits;
+  }
+  return s;
 }
 
 void release_cached_memory() {
-  Cache& c = cache();
-  std::lock_guard<std::mutex> lock(c.mu);
-  for (auto& kv : c.free_blocks)
-    for (void* p : kv.second) std::free(p);
-  c.free_blocks.clear();
-  c.stats.bytes_cached = 0;
+  {
+    Cache& c = cache();
+    std::lock_guard<std::mutex> lock(c.mu);
+    for (auto& kv : c.free_blocks)
+      for (void* p : kv.second) std::free(p);
+    c.free_blocks.clear();
+    c.stats.bytes_cached = 0;
+  }
+  for (PoolClass& pc : pool().classes) {
+    std::lock_guard<std::mutex> lock(pc.mu);
+    while (FreeBlock* b = pc.head) {
+      pc.head = b->next;
+      std::free(b);
+    }
+  }
 }
 
 }  // namespace choreo

@@ -83,7 +83,7 @@ void Buffer::zero() {
 // ---- Tensor -------------------------------------------------------------------------------------
 
 Tensor Tensor::empty(const Shape& s, bool requires_grad) {
-  auto impl = std::make_shared<TensorImpl>();
+  auto impl = std::allocate_shared<TensorImpl>(PoolAllocator<TensorImpl>());
   impl->shape = s;
   impl->data = Buffer(s.numel());
   impl->requires_grad = requires_grad;

@@ -60,6 +60,8 @@ class Buffer {
 
 struct Node;
 
+// Created by Tensor::empty in one pooled block with its reference counts (core/alloc.h), so making a
+// tensor in a training loop's steady state does not touch the heap.
 struct TensorImpl {
   Shape shape;
   Buffer data;
@@ -67,6 +69,7 @@ struct TensorImpl {
   bool requires_grad = false;
   std::shared_ptr<Node> grad_fn;  // the op that produced this tensor; empty for leaves
   std::string name;               // optional, for error messages and graph dumps
+  std::uint64_t visit_epoch = 0;  // run_backward's "already visited in this walk" stamp (no hash set)
 };
 
 using MatMap = Eigen::Map<Eigen::Matrix<real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, Eigen::Aligned64>;
