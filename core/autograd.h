@@ -2,19 +2,91 @@
 //
 // One node type only. An op that records itself creates a Node whose `backward` closure reads the
 // output's gradient and *adds* into its inputs' gradients; everything the closure needs from the
-// forward pass (inputs, saved activations) is captured by the closure and freed with the node.
+// forward pass (inputs, saved activations) is captured by the closure and freed with the node. Every
+// derivative rule is the lambda an op passes to record(), next to its forward in core/ops_*.cpp.
+//
+// Recording allocates nothing on the heap once a training loop is warm: the Node comes from the
+// small-object pool (core/alloc.h), its inputs sit in an inline array, and the closure is stored in
+// a fixed buffer inside the node (BackwardFn) rather than in a std::function. run_backward reuses
+// per-thread work lists and marks visited tensors with an epoch stamp instead of a hash set.
 #pragma once
-#include <functional>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <initializer_list>
+#include <memory>
+#include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
+#include "core/alloc.h"
 #include "core/tensor.h"
 
 namespace choreo {
 
+// The graph edges of a node: the tensors whose gradients it feeds. Up to kInline inputs are stored
+// inline (every op but a concat of many tensors); more spill into a vector whose storage also comes
+// from the small-object pool.
+class NodeInputs {
+ public:
+  static constexpr std::size_t kInline = 6;  // the GRU op has the most: x, w_ih, w_hh, h0, b_ih, b_hh
+  NodeInputs() = default;
+  NodeInputs(std::initializer_list<Tensor> ts) : NodeInputs(ts.begin(), ts.size()) {}
+  NodeInputs(const std::vector<Tensor>& ts) : NodeInputs(ts.data(), ts.size()) {}
+  NodeInputs(const Tensor* ts, std::size_t n);
+  void push_back(const Tensor& t);  // for optional inputs (a bias)
+  std::size_t size() const { return n_; }
+  const Tensor* begin() const { return n_ <= kInline ? inline_.data() : more_.data(); }
+  const Tensor* end() const { return begin() + n_; }
+  const Tensor& operator[](std::size_t i) const { return begin()[i]; }
+
+ private:
+  std::array<Tensor, kInline> inline_;
+  std::vector<Tensor, PoolAllocator<Tensor>> more_;  // all inputs, when there are more than kInline
+  std::size_t n_ = 0;
+};
+
+// A node's derivative rule: a closure `void(TensorImpl& out)` stored in place (no heap). Captures
+// must fit in kCapacity bytes — checked at compile time where the op records itself. Move-only
+// captures are fine (a closure is never copied).
+class BackwardFn {
+ public:
+  static constexpr std::size_t kCapacity = 192;  // the largest rule (broadcast binary op) needs 176
+  BackwardFn() = default;
+  ~BackwardFn() { reset(); }
+  BackwardFn(const BackwardFn&) = delete;
+  BackwardFn& operator=(const BackwardFn&) = delete;
+
+  template <class F>
+  void emplace(F&& f) {
+    using Fn = std::decay_t<F>;
+    static_assert(sizeof(Fn) <= kCapacity,
+                  "backward closure captures too much: save less (or raise BackwardFn::kCapacity)");
+    static_assert(alignof(Fn) <= alignof(std::max_align_t), "backward closure is over-aligned");
+    reset();
+    ::new (static_cast<void*>(buf_)) Fn(std::forward<F>(f));
+    call_ = [](void* p, TensorImpl& out) { (*static_cast<Fn*>(p))(out); };
+    destroy_ = [](void* p) { static_cast<Fn*>(p)->~Fn(); };
+  }
+  void operator()(TensorImpl& out) { call_(buf_, out); }
+  explicit operator bool() const { return call_ != nullptr; }
+  void reset() {
+    if (destroy_) destroy_(buf_);
+    call_ = nullptr;
+    destroy_ = nullptr;
+  }
+
+ private:
+  alignas(std::max_align_t) unsigned char buf_[kCapacity];
+  void (*call_)(void*, TensorImpl&) = nullptr;
+  void (*destroy_)(void*) = nullptr;
+};
+
 struct Node {
-  const char* op = "?";          // op name, for graph dumps and errors
-  std::vector<Tensor> inputs;    // graph edges (the tensors whose grads this node feeds)
-  std::function<void(TensorImpl& out)> backward;  // reads out.grad, adds into inputs' grads
+  const char* op = "?";  // op name, for graph dumps and errors
+  NodeInputs inputs;     // graph edges (the tensors whose grads this node feeds)
+  BackwardFn backward;   // reads out.grad, adds into inputs' grads (a rule may read out.grad_fn->inputs)
 };
 
 // Grad mode is per thread; NoGradGuard turns recording off for its scope (inference).
@@ -32,12 +104,23 @@ class NoGradGuard {
 
 // True if an op on these inputs must be recorded (grad mode on and some input requires grad).
 bool needs_grad(std::initializer_list<const Tensor*> inputs);
-bool needs_grad(const std::vector<Tensor>& inputs);
+bool needs_grad(const NodeInputs& inputs);
+
+namespace detail {
+std::shared_ptr<Node> make_node(const char* op, NodeInputs&& inputs);  // pooled, counted by live_nodes()
+void attach_node(Tensor& out, std::shared_ptr<Node> node);
+}  // namespace detail
 
 // Makes `out` a non-leaf produced by a node with these inputs and backward rule. No-op when
-// recording is off for these inputs. Returns out for chaining.
-Tensor& record(Tensor& out, const char* op, std::vector<Tensor> inputs,
-               std::function<void(TensorImpl& out)> backward);
+// recording is off for these inputs (the closure is then just dropped). Returns out for chaining.
+template <class F>
+Tensor& record(Tensor& out, const char* op, NodeInputs inputs, F&& backward) {
+  if (!needs_grad(inputs)) return out;
+  std::shared_ptr<Node> node = detail::make_node(op, std::move(inputs));
+  node->backward.emplace(std::forward<F>(backward));
+  detail::attach_node(out, std::move(node));
+  return out;
+}
 
 // Gradient buffer of an input, for use inside backward closures: nullptr when that input does not
 // require a gradient (so the closure can skip the work).

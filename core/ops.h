@@ -6,12 +6,36 @@
 // Dims glossary used across the ops: N batch, C channels (Ci in, Co out), H/W image height/width,
 // L sequence length (conv1d), T time steps (GRU), I input features, Hd hidden size, K kernel size.
 #pragma once
+#include <cstddef>
+#include <initializer_list>
 #include <vector>
 
 #include "core/rng.h"
 #include "core/tensor.h"
 
 namespace choreo {
+
+// A read-only view of integer ids (class targets, token ids) for the ops and models that take them:
+// a std::vector<int> or a braced list ({y}) converts to it without building a vector. Valid for the
+// call only; an op that needs the ids in backward copies them.
+class IdSpan {
+ public:
+  IdSpan(const std::vector<int>& v) : p_(v.data()), n_(v.size()) {}
+  // A braced list's array lives until the end of the caller's full expression, i.e. through the
+  // whole call the IdSpan is passed to (never store an IdSpan made from one).
+  IdSpan(std::initializer_list<int> l) : n_(l.size()) { p_ = l.begin(); }
+  IdSpan(const int* p, std::size_t n) : p_(p), n_(n) {}
+  const int* data() const { return p_; }
+  std::size_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  const int* begin() const { return p_; }
+  const int* end() const { return p_ + n_; }
+  int operator[](std::size_t i) const { return p_[i]; }
+
+ private:
+  const int* p_;
+  std::size_t n_;
+};
 
 // ---- elementwise (ops_elementwise.cpp) ----------------------------------------------------------
 // Binary ops broadcast NumPy-style (trailing dims aligned, size-1 dims stretch); backward sums the
@@ -49,10 +73,11 @@ Tensor log_softmax(const Tensor& a, int dim = -1);
 Tensor reshape(const Tensor& a, const Shape& s);    // one dim may be -1? no: give the full shape
 Tensor transpose(const Tensor& a, int d0, int d1);  // materialised (contiguous) copy
 Tensor concat(const std::vector<Tensor>& xs, int dim);
+Tensor concat(std::initializer_list<Tensor> xs, int dim);  // concat({a, b}, 1) without a vector
 Tensor slice(const Tensor& a, int dim, index_t start, index_t end);  // [start, end)
 Tensor pad(const Tensor& a, int dim, index_t before, index_t after, real value = 0);
 // rows of weight [V, D] picked by indices (values in [0, V)), index shape idx_shape -> idx_shape + [D]
-Tensor embedding(const Tensor& weight, const std::vector<int>& indices, const Shape& idx_shape);
+Tensor embedding(const Tensor& weight, IdSpan indices, const Shape& idx_shape);
 
 // ---- regularisation (ops_elementwise.cpp) -------------------------------------------------------
 // Inverted dropout: zero with probability p, scale survivors by 1/(1-p). Identity when !training.
@@ -83,8 +108,8 @@ Tensor gru(const Tensor& x, const Tensor& h0, const Tensor& w_ih, const Tensor& 
 // ---- losses (ops_loss.cpp) ----------------------------------------------------------------------
 // logp [M, C] log-probabilities, targets[M] class ids; targets equal to ignore_index are masked out.
 // Mean over the unmasked rows (0 if none).
-Tensor nll_loss(const Tensor& logp, const std::vector<int>& targets, int ignore_index = -100);
-Tensor cross_entropy(const Tensor& logits, const std::vector<int>& targets, int ignore_index = -100);
+Tensor nll_loss(const Tensor& logp, IdSpan targets, int ignore_index = -100);
+Tensor cross_entropy(const Tensor& logits, IdSpan targets, int ignore_index = -100);
 Tensor l1_loss(const Tensor& pred, const Tensor& target);   // mean |pred - target|
 Tensor mse_loss(const Tensor& pred, const Tensor& target);  // mean (pred - target)^2
 enum class Reduction { Sum, Mean };

@@ -16,8 +16,8 @@ void check_bias(const char* op, const Tensor& bias, index_t Co, const Tensor& we
                                 weight.shape().str() + " (need [" + std::to_string(Co) + "])");
 }
 
-std::vector<Tensor> edges(const Tensor& x, const Tensor& w, const Tensor& b) {
-  std::vector<Tensor> v{x, w};
+NodeInputs edges(const Tensor& x, const Tensor& w, const Tensor& b) {
+  NodeInputs v{x, w};
   if (b.defined()) v.push_back(b);
   return v;
 }

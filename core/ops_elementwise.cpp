@@ -25,7 +25,8 @@ Broadcast make_broadcast(const char* op, const Shape& a, const Shape& b) {
   Broadcast g;
   g.same = (a == b);
   const int nd = std::max(a.ndim, b.ndim);
-  std::vector<index_t> out(static_cast<size_t>(nd));
+  Shape& out = g.out;  // built in place (no temporary vector)
+  out.ndim = nd;
   index_t da4[4] = {1, 1, 1, 1}, db4[4] = {1, 1, 1, 1};
   for (int i = 0; i < nd; ++i) {
     const int ia = i - (nd - a.ndim), ib = i - (nd - b.ndim);
@@ -33,14 +34,13 @@ Broadcast make_broadcast(const char* op, const Shape& a, const Shape& b) {
     if (da != db && da != 1 && db != 1)
       throw std::invalid_argument(std::string(op) + ": shapes " + a.str() + " and " + b.str() +
                                   " do not broadcast");
-    out[static_cast<size_t>(i)] = (da == 1) ? db : da;
+    out.d[static_cast<size_t>(i)] = (da == 1) ? db : da;
     da4[4 - nd + i] = da;
     db4[4 - nd + i] = db;
   }
-  g.out = Shape::of(out);
   index_t stride_a = 1, stride_b = 1;
   for (int i = 3; i >= 0; --i) {
-    g.od[i] = (4 - nd + 0 <= i) ? out[static_cast<size_t>(i - (4 - nd))] : 1;
+    g.od[i] = (4 - nd + 0 <= i) ? out.d[static_cast<size_t>(i - (4 - nd))] : 1;
     g.sa[i] = (da4[i] == 1) ? 0 : stride_a;
     g.sb[i] = (db4[i] == 1) ? 0 : stride_b;
     stride_a *= da4[i];

@@ -20,7 +20,7 @@ Tensor gru(const Tensor& x, const Tensor& h0, const Tensor& w_ih, const Tensor& 
   if (b_hh.defined()) check_same_shape("gru: b_hh", b_hh.shape(), Shape{3 * Hd});
   if (h0.defined()) check_same_shape("gru: h0", h0.shape(), Shape{N, Hd});
   auto ptr = [](const Tensor& t) -> const real* { return t.defined() ? t.data() : nullptr; };
-  std::vector<Tensor> inputs{x, w_ih, w_hh};
+  NodeInputs inputs{x, w_ih, w_hh};
   for (const Tensor* t : {&h0, &b_ih, &b_hh})
     if (t->defined()) inputs.push_back(*t);
   const bool rec = needs_grad(inputs);

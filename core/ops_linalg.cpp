@@ -32,12 +32,12 @@ Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
   const index_t I = sw[1], O = sw[0], M = x.numel() / (I ? I : 1);
   if (bias.defined() && (bias.dim() != 1 || bias.size(0) != O))
     throw std::invalid_argument("linear: bias " + bias.shape().str() + " vs weight " + sw.str());
-  std::vector<index_t> od = sx.vec();
-  od.back() = O;
-  Tensor out = Tensor::empty(Shape::of(od));
+  Shape od = sx;
+  od.d[static_cast<size_t>(od.ndim - 1)] = O;
+  Tensor out = Tensor::empty(od);
   kernels::linear_forward(out.data(), x.data(), weight.data(), bias.defined() ? bias.data() : nullptr, M, I, O);
   // Saves x and weight (dweight needs x, dx needs weight); the bias gradient needs nothing.
-  std::vector<Tensor> inputs{x, weight};
+  NodeInputs inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
   return record(out, "linear", std::move(inputs), [x, weight, bias, M, I, O](TensorImpl& o) {
     kernels::linear_backward(grad_of(x), grad_of(weight), grad_of(bias), o.grad.data(), x.data(), weight.data(), M, I,

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/alloc.h"
 #include "core/autograd.h"
 #include "core/kernels.h"
 #include "core/ops.h"
@@ -11,7 +12,7 @@
 
 namespace choreo {
 
-Tensor nll_loss(const Tensor& logp, const std::vector<int>& targets, int ignore_index) {
+Tensor nll_loss(const Tensor& logp, IdSpan targets, int ignore_index) {
   if (logp.dim() != 2 || logp.size(0) != static_cast<index_t>(targets.size()))
     throw std::invalid_argument("nll_loss: log-probabilities " + logp.shape().str() + " vs targets [" +
                                 std::to_string(targets.size()) + "] (need [M, C] and M targets)");
@@ -29,8 +30,9 @@ Tensor nll_loss(const Tensor& logp, const std::vector<int>& targets, int ignore_
   }
   // All rows masked: the loss is 0 and so is every gradient (PyTorch would give NaN).
   Tensor out = Tensor::scalar(count ? static_cast<real>(s / static_cast<double>(count)) : real(0));
-  // Saves the targets and the unmasked count.
-  return record(out, "nll_loss", {logp}, [logp, targets, ignore_index, count, C](TensorImpl& o) {
+  // Saves a copy of the targets and the unmasked count.
+  return record(out, "nll_loss", {logp},
+                [logp, targets = CachedArray<int>(targets.data(), targets.size()), ignore_index, count, C](TensorImpl& o) {
     real* g = grad_of(logp);
     if (!g || count == 0) return;
     const real go = o.grad.data()[0] / static_cast<real>(count);
@@ -39,7 +41,7 @@ Tensor nll_loss(const Tensor& logp, const std::vector<int>& targets, int ignore_
   });
 }
 
-Tensor cross_entropy(const Tensor& logits, const std::vector<int>& targets, int ignore_index) {
+Tensor cross_entropy(const Tensor& logits, IdSpan targets, int ignore_index) {
   if (logits.dim() != 2)
     throw std::invalid_argument("cross_entropy: logits " + logits.shape().str() + " must be [M, C]");
   return nll_loss(log_softmax(logits, 1), targets, ignore_index);

@@ -59,11 +59,11 @@ Tensor reduce_dim(const char* name, const Tensor& a, int dim, bool keepdim, bool
   const Shape& s = a.shape();
   const int d = normalize_dim(name, dim, s);
   const index_t outer = dims_product(s, 0, d), D = s[d], inner = dims_product(s, d + 1, s.ndim);
-  std::vector<index_t> od;
+  Shape od;  // s without dim d (or with it set to 1), built in place
   for (int i = 0; i < s.ndim; ++i)
-    if (i != d) od.push_back(s[i]);
-    else if (keepdim) od.push_back(1);
-  Tensor out = Tensor::zeros(Shape::of(od));
+    if (i != d) od.d[static_cast<size_t>(od.ndim++)] = s[i];
+    else if (keepdim) od.d[static_cast<size_t>(od.ndim++)] = 1;
+  Tensor out = Tensor::zeros(od);
   const real scale = mean ? real(1) / static_cast<real>(D > 0 ? D : 1) : real(1);
   const real* x = a.data();
   real* y = out.data();

@@ -1,9 +1,11 @@
 // Shape ops: reshape, transpose, concat, slice, pad and embedding. Every output is a fresh contiguous
 // tensor (no views), so each backward rule is a copy (or scatter-add) of the output gradient back.
-// Most ops here view a tensor as [outer, D, inner] around the dim they act on.
+// Most ops here view a tensor as [outer, D, inner] around the dim they act on. Output shapes are
+// edited in place on a Shape copy (no temporary vectors: these run every training step).
 #include <cstring>
 #include <stdexcept>
 
+#include "core/alloc.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/ops_util.h"
@@ -59,9 +61,9 @@ Tensor transpose(const Tensor& a, int d0, int d1) {
     od[i] = in_dim[perm[i]];
     os[i] = in_stride[perm[i]];
   }
-  std::vector<index_t> out_dims(s.vec());
-  std::swap(out_dims[static_cast<size_t>(d0)], out_dims[static_cast<size_t>(d1)]);
-  Tensor out = Tensor::empty(Shape::of(out_dims));
+  Shape out_shape = s;
+  std::swap(out_shape.d[static_cast<size_t>(d0)], out_shape.d[static_cast<size_t>(d1)]);
+  Tensor out = Tensor::empty(out_shape);
   // f(out_index, in_index) over the output in row-major order; a permutation, so no two outputs
   // touch the same input element.
   auto walk = [od, os](auto&& f) {
@@ -82,12 +84,14 @@ Tensor transpose(const Tensor& a, int d0, int d1) {
   });
 }
 
-Tensor concat(const std::vector<Tensor>& xs, int dim) {
-  if (xs.empty()) throw std::invalid_argument("concat: no tensors");
+namespace {
+Tensor concat_impl(const Tensor* xs, size_t n, int dim) {
+  if (n == 0) throw std::invalid_argument("concat: no tensors");
   const Shape& s0 = xs[0].shape();
   const int d = normalize_dim("concat", dim, s0);
   index_t total = 0;
-  for (const Tensor& x : xs) {
+  for (const Tensor* px = xs; px != xs + n; ++px) {
+    const Tensor& x = *px;
     const Shape& s = x.shape();
     bool ok = s.ndim == s0.ndim;
     for (int i = 0; ok && i < s.ndim; ++i) ok = (i == d) || s[i] == s0[i];
@@ -96,26 +100,32 @@ Tensor concat(const std::vector<Tensor>& xs, int dim) {
                                   std::to_string(d));
     total += s[d];
   }
-  std::vector<index_t> od = s0.vec();
-  od[static_cast<size_t>(d)] = total;
-  Tensor out = Tensor::empty(Shape::of(od));
+  Shape od = s0;
+  od.d[static_cast<size_t>(d)] = total;
+  Tensor out = Tensor::empty(od);
   const index_t outer = dims_product(s0, 0, d), inner = dims_product(s0, d + 1, s0.ndim);
   index_t off = 0;
-  for (const Tensor& x : xs) {
-    const index_t len = x.size(d) * inner;
-    copy_rows(out.data() + off, total * inner, x.data(), len, outer, len);
+  for (const Tensor* px = xs; px != xs + n; ++px) {
+    const index_t len = px->size(d) * inner;
+    copy_rows(out.data() + off, total * inner, px->data(), len, outer, len);
     off += len;
   }
-  // Saves the input handles only; each input's gradient is its block of the output gradient.
-  return record(out, "concat", xs, [xs, outer, inner, total, d](TensorImpl& o) {
+  // Saves nothing but the geometry: the input handles are the node's own edges, which the rule
+  // reads back through o.grad_fn (so no copy of the list is captured). Each input's gradient is its
+  // block of the output gradient.
+  return record(out, "concat", NodeInputs(xs, n), [outer, inner, total, d](TensorImpl& o) {
     index_t off = 0;
-    for (const Tensor& x : xs) {
+    for (const Tensor& x : o.grad_fn->inputs) {
       const index_t len = x.size(d) * inner;
       if (real* gx = grad_of(x)) add_rows(gx, len, o.grad.data() + off, total * inner, outer, len);
       off += len;
     }
   });
 }
+}  // namespace
+
+Tensor concat(const std::vector<Tensor>& xs, int dim) { return concat_impl(xs.data(), xs.size(), dim); }
+Tensor concat(std::initializer_list<Tensor> xs, int dim) { return concat_impl(xs.begin(), xs.size(), dim); }
 
 Tensor slice(const Tensor& a, int dim, index_t start, index_t end) {
   const Shape& s = a.shape();
@@ -123,9 +133,9 @@ Tensor slice(const Tensor& a, int dim, index_t start, index_t end) {
   if (start < 0 || end < start || end > s[d])
     throw std::invalid_argument("slice: range [" + std::to_string(start) + ", " + std::to_string(end) +
                                 ") out of bounds for dim " + std::to_string(d) + " of shape " + s.str());
-  std::vector<index_t> od = s.vec();
-  od[static_cast<size_t>(d)] = end - start;
-  Tensor out = Tensor::empty(Shape::of(od));
+  Shape od = s;
+  od.d[static_cast<size_t>(d)] = end - start;
+  Tensor out = Tensor::empty(od);
   const index_t outer = dims_product(s, 0, d), inner = dims_product(s, d + 1, s.ndim);
   const index_t in_pitch = s[d] * inner, len = (end - start) * inner, off = start * inner;
   copy_rows(out.data(), len, a.data() + off, in_pitch, outer, len);
@@ -140,18 +150,18 @@ Tensor pad(const Tensor& a, int dim, index_t before, index_t after, real value) 
   if (before < 0 || after < 0)
     throw std::invalid_argument("pad: negative padding (" + std::to_string(before) + ", " + std::to_string(after) +
                                 ") for shape " + s.str());
-  std::vector<index_t> od = s.vec();
-  od[static_cast<size_t>(d)] = s[d] + before + after;
-  Tensor out = Tensor::full(Shape::of(od), value);
+  Shape od = s;
+  od.d[static_cast<size_t>(d)] = s[d] + before + after;
+  Tensor out = Tensor::full(od, value);
   const index_t outer = dims_product(s, 0, d), inner = dims_product(s, d + 1, s.ndim);
-  const index_t out_pitch = od[static_cast<size_t>(d)] * inner, len = s[d] * inner, off = before * inner;
+  const index_t out_pitch = od[d] * inner, len = s[d] * inner, off = before * inner;
   copy_rows(out.data() + off, out_pitch, a.data(), len, outer, len);
   return record(out, "pad", {a}, [a, outer, out_pitch, len, off](TensorImpl& o) {
     if (real* ga = grad_of(a)) add_rows(ga, len, o.grad.data() + off, out_pitch, outer, len);
   });
 }
 
-Tensor embedding(const Tensor& weight, const std::vector<int>& indices, const Shape& idx_shape) {
+Tensor embedding(const Tensor& weight, IdSpan indices, const Shape& idx_shape) {
   if (weight.dim() != 2) throw std::invalid_argument("embedding: weight must be [V, D], got " + weight.shape().str());
   if (static_cast<index_t>(indices.size()) != idx_shape.numel())
     throw std::invalid_argument("embedding: " + std::to_string(indices.size()) + " indices for index shape " +
@@ -163,14 +173,15 @@ Tensor embedding(const Tensor& weight, const std::vector<int>& indices, const Sh
     if (i < 0 || i >= V)
       throw std::invalid_argument("embedding: index " + std::to_string(i) + " out of range for weight " +
                                   weight.shape().str());
-  std::vector<index_t> od = idx_shape.vec();
-  od.push_back(D);
-  Tensor out = Tensor::empty(Shape::of(od));
+  Shape od = idx_shape;
+  od.d[static_cast<size_t>(od.ndim++)] = D;
+  Tensor out = Tensor::empty(od);
   for (size_t r = 0; r < indices.size(); ++r)
     std::memcpy(out.data() + static_cast<index_t>(r) * D, weight.data() + indices[r] * D,
                 static_cast<size_t>(D) * sizeof(real));
-  // Saves the indices; rows picked twice receive both gradients, added in index order (serial).
-  return record(out, "embedding", {weight}, [weight, indices, D](TensorImpl& o) {
+  // Saves a copy of the indices; rows picked twice receive both gradients, added in index order (serial).
+  return record(out, "embedding", {weight},
+                [weight, indices = CachedArray<int>(indices.data(), indices.size()), D](TensorImpl& o) {
     real* gw = grad_of(weight);
     if (!gw) return;
     const real* go = o.grad.data();
