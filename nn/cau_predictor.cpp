@@ -97,7 +97,7 @@ Tensor CAUPredictor::encode(const Tensor& windows) {
   return enc->forward(windows);
 }
 
-Tensor CAUPredictor::fuse_inputs(const Tensor& m, const std::vector<int>& y_prev, index_t B, index_t T) {
+Tensor CAUPredictor::fuse_inputs(const Tensor& m, IdSpan y_prev, index_t B, index_t T) {
   for (int y : y_prev)
     if (y < 0 || y >= options.vocab)
       throw std::invalid_argument("CAUPredictor: token id " + std::to_string(y) + " outside [0, " +
@@ -106,7 +106,7 @@ Tensor CAUPredictor::fuse_inputs(const Tensor& m, const std::vector<int>& y_prev
   return fuse->forward(concat({m, e}, 2));              // [B, T, M+E]
 }
 
-Tensor CAUPredictor::forward(const Tensor& windows, const std::vector<int>& y_prev) {
+Tensor CAUPredictor::forward(const Tensor& windows, IdSpan y_prev) {
   if (windows.dim() != 4 || windows.size(2) != options.in_channels || windows.size(3) != options.window)
     throw std::invalid_argument("CAUPredictor: windows must be [B, T, " + std::to_string(options.in_channels) + ", " +
                                 std::to_string(options.window) + "], got " + windows.shape().str());
@@ -120,7 +120,7 @@ Tensor CAUPredictor::forward(const Tensor& windows, const std::vector<int>& y_pr
   return log_softmax(out->forward(h), -1);                                                 // [B, T, V]
 }
 
-std::pair<Tensor, Tensor> CAUPredictor::step(const Tensor& m_t, const std::vector<int>& y_prev, const Tensor& h) {
+std::pair<Tensor, Tensor> CAUPredictor::step(const Tensor& m_t, IdSpan y_prev, const Tensor& h) {
   if (m_t.dim() != 2 || m_t.size(1) != options.m_dim)
     throw std::invalid_argument("CAUPredictor::step: m_t must be [B, " + std::to_string(options.m_dim) + "], got " +
                                 m_t.shape().str());

@@ -52,13 +52,15 @@ class CAUPredictor : public Module {
  public:
   CAUPredictor(CAUPredictorOptions o, Generator& gen);
 
+  // Ids are taken as an IdSpan (core/ops.h): a std::vector<int> or a braced list like {y}, without
+  // building a vector each step.
   // Teacher-forced: windows [B, T, C, W], y_prev B·T ids (row-major [B, T]) -> log-probs [B, T, V].
-  Tensor forward(const Tensor& windows, const std::vector<int>& y_prev);
+  Tensor forward(const Tensor& windows, IdSpan y_prev);
   // windows [N, C, W] -> m [N, M]
   Tensor encode(const Tensor& windows);
   // One autoregressive step: m_t [B, M], y_prev B ids, h [1, B, H] or undefined (zeros)
   // -> (log-probs [B, V], h' [1, B, H]).
-  std::pair<Tensor, Tensor> step(const Tensor& m_t, const std::vector<int>& y_prev, const Tensor& h);
+  std::pair<Tensor, Tensor> step(const Tensor& m_t, IdSpan y_prev, const Tensor& h);
 
   CAUPredictorOptions options;
   std::shared_ptr<MusicEncoder> enc;
@@ -69,7 +71,7 @@ class CAUPredictor : public Module {
 
  private:
   // [B, T, M] and [B, T, E] -> fused [B, T, M+E]
-  Tensor fuse_inputs(const Tensor& m, const std::vector<int>& y_prev, index_t B, index_t T);
+  Tensor fuse_inputs(const Tensor& m, IdSpan y_prev, index_t B, index_t T);
 };
 
 }  // namespace choreo::nn

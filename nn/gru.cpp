@@ -47,16 +47,17 @@ std::pair<Tensor, Tensor> GRU::forward(const Tensor& x, const Tensor& h0) {
   if (h0.defined() && h0.shape() != Shape({nl, N, H}))
     throw std::invalid_argument("GRU: h0 must be " + Shape({nl, N, H}).str() + ", got " + h0.shape().str());
   if (T == 0) throw std::invalid_argument("GRU: empty sequence " + x.shape().str());
-  Tensor h = x;
-  std::vector<Tensor> finals;
+  Tensor h = x, hn;
+  std::vector<Tensor> finals;  // per-layer final states; only a stacked GRU needs the list
   for (int l = 0; l < nl; ++l) {
     Tensor hl0;
     if (h0.defined()) hl0 = nl == 1 ? reshape(h0, {N, H}) : reshape(slice(h0, 0, l, l + 1), {N, H});
     const Layer& L = layers[static_cast<size_t>(l)];
     h = gru(h, hl0, L.w_ih, L.w_hh, L.b_ih, L.b_hh);
-    finals.push_back(reshape(slice(h, 1, T - 1, T), {1, N, H}));
+    hn = reshape(slice(h, 1, T - 1, T), {1, N, H});
+    if (nl > 1) finals.push_back(hn);
   }
-  Tensor hn = nl == 1 ? finals[0] : concat(finals, 0);
+  if (nl > 1) hn = concat(finals, 0);
   return {h, hn};
 }
 

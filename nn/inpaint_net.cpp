@@ -2,6 +2,7 @@
 // order; the forward follows motion_model.py step by step (transpose, pad, U-Net, crop, transpose).
 #include "nn/inpaint_net.h"
 
+#include <array>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -100,6 +101,9 @@ InpaintNetOptions InpaintNetOptions::from_json(const std::string& s) {
 }
 
 UNet::UNet(const std::vector<int>& chans, int bott, Generator& gen) : Module("UNet") {
+  if (chans.empty() || chans.size() > kMaxLevels)
+    throw std::invalid_argument("UNet: needs 1.." + std::to_string(kMaxLevels) + " levels, got " +
+                                std::to_string(chans.size()));
   downs = register_module("downs", std::make_shared<ModuleList>());
   int cin = 1;
   for (int c : chans) {
@@ -120,17 +124,18 @@ UNet::UNet(const std::vector<int>& chans, int bott, Generator& gen) : Module("UN
 }
 
 Tensor UNet::forward(const Tensor& x) {
-  std::vector<Tensor> skips;  // [N, c_i, H/2^i, W/2^i]
+  std::array<Tensor, kMaxLevels> skips;  // skips[i]: [N, c_i, H/2^i, W/2^i]
+  const size_t levels = downs->size();
   Tensor h = x;
-  for (size_t i = 0; i < downs->size(); ++i) {
+  for (size_t i = 0; i < levels; ++i) {
     h = (*downs)[i].forward(h);
-    skips.push_back(h);
+    skips[i] = h;
     h = pool->forward(h);
   }
   h = bottleneck->forward(h);
   for (size_t i = 0; i < ups->size(); ++i) {
     Tensor up = (*ups)[i].forward(h);
-    h = (*up_convs)[i].forward(concat({up, skips[skips.size() - 1 - i]}, 1));
+    h = (*up_convs)[i].forward(concat({up, skips[levels - 1 - i]}, 1));
   }
   return head->forward(h);
 }

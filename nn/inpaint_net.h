@@ -41,6 +41,7 @@ struct InpaintNetOptions {
 
 class UNet : public Module {
  public:
+  static constexpr size_t kMaxLevels = 8;  // the skip list lives on the stack (no allocation per forward)
   UNet(const std::vector<int>& chans, int bottleneck, Generator& gen);
   Tensor forward(const Tensor& x) override;  // [N, 1, H, W] -> [N, 1, H, W]
   std::shared_ptr<ModuleList> downs, ups, up_convs;

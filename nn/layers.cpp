@@ -153,7 +153,7 @@ Embedding::Embedding(EmbeddingOptions o, Generator& gen) : Module("Embedding"), 
   reset_parameters(gen);
 }
 void Embedding::reset_parameters(Generator& gen) { init::normal(weight, 0.0, 1.0, gen); }
-Tensor Embedding::forward(const std::vector<int>& ids, const Shape& idx_shape) {
+Tensor Embedding::forward(IdSpan ids, const Shape& idx_shape) {
   return embedding(weight, ids, idx_shape);
 }
 std::string Embedding::describe() const {

@@ -121,7 +121,7 @@ class Embedding : public Module {
  public:
   Embedding(EmbeddingOptions o, Generator& gen);
   // ids of shape idx_shape, each in [0, num_embeddings) -> idx_shape + [D]
-  Tensor forward(const std::vector<int>& ids, const Shape& idx_shape);
+  Tensor forward(IdSpan ids, const Shape& idx_shape);
   std::string describe() const override;
   void reset_parameters(Generator& gen);
   EmbeddingOptions options;

@@ -61,7 +61,9 @@ void Module::train(bool on) {
 }
 
 void Module::zero_grad() {
-  for (auto& [n, p] : named_parameters()) p.zero_grad();
+  // Walks the tree directly: named_parameters() would build every dotted name (heap) each step.
+  for (auto& [n, p] : params_) p.zero_grad();
+  for (auto& [n, c] : children_) c->zero_grad();
 }
 
 NamedTensors Module::state_dict(const std::string& prefix) const {
