@@ -415,29 +415,37 @@ void ReduceLROnPlateau::import_state(const std::string& text, const std::string&
 
 // ---- gradient clipping --------------------------------------------------------------------------
 
-double clip_grad_norm(const std::vector<Tensor>& params, double max_norm) {
+namespace {
+// Over any list of items that `tensor_of` maps to a parameter, so both overloads share one loop and
+// neither builds a temporary list (clipping runs every step).
+template <class List, class Get>
+double clip_grad_norm_impl(const List& params, double max_norm, Get tensor_of) {
   constexpr index_t kBlock = 1 << 14;
+  thread_local std::vector<double> partial;  // reused: keeps its capacity across steps
   double total_sq = 0;
-  for (const Tensor& p : params) {
+  for (const auto& item : params) {
+    const Tensor& p = tensor_of(item);
     const real* g = p.grad_or_null();
     if (!g) continue;
     const index_t n = p.numel();
     const index_t nb = (n + kBlock - 1) / kBlock;
-    std::vector<double> partial(static_cast<size_t>(nb), 0.0);
+    partial.assign(static_cast<size_t>(nb), 0.0);
+    double* part = partial.data();
     CHOREO_OPTIM_PARALLEL_FOR(nb > 4)
     for (index_t b = 0; b < nb; ++b) {
       double s = 0;
       const index_t end = std::min(n, (b + 1) * kBlock);
       for (index_t k = b * kBlock; k < end; ++k) s += static_cast<double>(g[k]) * g[k];
-      partial[static_cast<size_t>(b)] = s;
+      part[b] = s;
     }
-    for (double s : partial) total_sq += s;  // fixed order
+    for (index_t b = 0; b < nb; ++b) total_sq += part[b];  // fixed order
   }
   const double total = std::sqrt(total_sq);
   const double coef = max_norm / (total + 1e-6);
   if (coef < 1.0) {
     const real c = static_cast<real>(coef);
-    for (const Tensor& p : params) {
+    for (const auto& item : params) {
+      const Tensor& p = tensor_of(item);
       if (!p.has_grad()) continue;
       real* g = const_cast<Tensor&>(p).grad();
       const index_t n = p.numel();
@@ -447,11 +455,15 @@ double clip_grad_norm(const std::vector<Tensor>& params, double max_norm) {
   }
   return total;
 }
+}  // namespace
+
+double clip_grad_norm(const std::vector<Tensor>& params, double max_norm) {
+  return clip_grad_norm_impl(params, max_norm, [](const Tensor& t) -> const Tensor& { return t; });
+}
 
 double clip_grad_norm(const NamedTensors& params, double max_norm) {
-  std::vector<Tensor> ps;
-  for (const auto& [n, t] : params) ps.push_back(t);
-  return clip_grad_norm(ps, max_norm);
+  return clip_grad_norm_impl(params, max_norm,
+                             [](const std::pair<std::string, Tensor>& nt) -> const Tensor& { return nt.second; });
 }
 
 }  // namespace choreo
