@@ -47,6 +47,20 @@ Pool& pool() {
 }
 std::size_t pool_class(std::size_t bytes) { return (bytes == 0 ? 0 : (bytes - 1) / kPoolGrain); }
 
+// Under AddressSanitizer the pool is bypassed: a recycled block would hide a use-after-free of a
+// tensor handle or node from the sanitizer.
+#if defined(__SANITIZE_ADDRESS__)  // GCC
+constexpr bool kPoolBypass = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)  // Clang
+constexpr bool kPoolBypass = true;
+#else
+constexpr bool kPoolBypass = false;
+#endif
+#else
+constexpr bool kPoolBypass = false;
+#endif
+
 }  // namespace
 
 void* cached_alloc(std::size_t bytes) {
@@ -85,6 +99,10 @@ void cached_free(void* p, std::size_t bytes) {
 
 void* pool_alloc(std::size_t bytes) {
   if (bytes > kPoolMaxBytes) return ::operator new(bytes);
+  if (kPoolBypass) {
+    if (void* p = std::malloc(bytes ? bytes : 1)) return p;
+    throw std::bad_alloc();
+  }
   PoolClass& pc = pool().classes[pool_class(bytes)];
   {
     std::lock_guard<std::mutex> lock(pc.mu);
@@ -105,6 +123,10 @@ void pool_free(void* p, std::size_t bytes) noexcept {
   if (!p) return;
   if (bytes > kPoolMaxBytes) {
     ::operator delete(p);
+    return;
+  }
+  if (kPoolBypass) {
+    std::free(p);
     return;
   }
   PoolClass& pc = pool().classes[pool_class(bytes)];
