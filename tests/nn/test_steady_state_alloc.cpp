@@ -19,6 +19,7 @@
 #include <omp.h>
 #endif
 
+#include "core/alloc.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/optim.h"
@@ -76,13 +77,20 @@ struct ThreadScope {
   int prev = 1;
 };
 
-// Runs `step` twice to warm up, then returns the operator-new calls made by a third run.
+// Runs `step` twice to warm up, then returns the operator-new calls made by a third run. The third
+// run must also be served entirely from the caches: no tensor-storage miss and no small-object pool
+// miss (those go to malloc, which the counter does not see).
 long news_in_third_run(const std::function<void()>& step) {
   step();
   step();
+  const AllocStats s0 = alloc_stats();
   const long before = g_news.load();
   step();
-  return g_news.load() - before;
+  const long news = g_news.load() - before;
+  const AllocStats s1 = alloc_stats();
+  CHECK(s1.system_allocs == s0.system_allocs);
+  CHECK(s1.pool_system_allocs == s0.pool_system_allocs);
+  return news;
 }
 
 CAUPredictorOptions small_cau() {
