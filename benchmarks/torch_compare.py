@@ -149,7 +149,7 @@ def worker(args):
             model = InpaintNet(cfg).train()
             x, gt = motion_batch(48, P, gen)
             opt = torch.optim.Adam(model.parameters(), lr=1e-3)
-            gtq = gt.view(48, 192, 24, 4)
+            gtq = gt.view(48, 192, 24, 4) if P == 96 else None
 
             def step():
                 opt.zero_grad(set_to_none=False)
