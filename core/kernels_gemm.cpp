@@ -15,6 +15,41 @@ using RowMat = Eigen::Matrix<real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMaj
 using CMap = Eigen::Map<const RowMat, Eigen::Unaligned, Eigen::OuterStride<>>;
 using MMap = Eigen::Map<RowMat, Eigen::Unaligned, Eigen::OuterStride<>>;
 
+// Eigen's GEMM blocking, but with its packing buffers in this thread's grow-only scratch. Eigen's
+// own product expression mallocs both packed panels (hundreds of KiB) on every call; this runs the
+// same kernel with the same block sizes — so the same sums in the same order — without that.
+thread_local Buffer tl_block_a, tl_block_b;
+class ScratchBlocking : public Eigen::internal::level3_blocking<real, real> {
+ public:
+  // rows/cols/depth of the column-major product Eigen actually runs (a row-major C is its transpose).
+  ScratchBlocking(index_t rows, index_t cols, index_t depth) {
+    Eigen::Index kc = depth, mc = rows, nc = cols;
+    Eigen::internal::computeProductBlockingSizes<real, real, 1>(kc, mc, nc, Eigen::Index(1));
+    m_kc = kc, m_mc = mc, m_nc = nc;
+    if (tl_block_a.size() < kc * mc) tl_block_a = Buffer(kc * mc);
+    if (tl_block_b.size() < kc * nc) tl_block_b = Buffer(kc * nc);
+    m_blockA = tl_block_a.data();
+    m_blockB = tl_block_b.data();
+  }
+};
+
+// C [mm, nn] (row pitch ldc) += A' [mm, K] · B' [K, nn]; each operand row-major with its pitch, or
+// column-major when transposed. Same dispatch as Eigen's own product: tiny products (coefficient
+// loops) and matrix-vector shapes (GEMV) keep the expression, which does not allocate for them.
+template <int LhsOrder, int RhsOrder, typename LhsExpr, typename RhsExpr>
+void gemm_add(MMap& c, const LhsExpr& lhs, const RhsExpr& rhs, const real* a, index_t lda, const real* b, index_t ldb,
+              index_t mm, index_t nn, index_t K) {
+  if (mm + nn + K < EIGEN_GEMM_TO_COEFFBASED_THRESHOLD || mm == 1 || nn == 1) {
+    c.noalias() += lhs * rhs;
+    return;
+  }
+  ScratchBlocking blocking(nn, mm, K);
+  const index_t ldc = c.outerStride();
+  Eigen::internal::general_matrix_matrix_product<Eigen::Index, real, LhsOrder, false, real, RhsOrder, false,
+                                                 Eigen::RowMajor, 1>::run(mm, nn, K, a, lda, b, ldb, c.data(), 1, ldc,
+                                                                          real(1), blocking, nullptr);
+}
+
 // One tile C[m0:m0+mm, n0:n0+nn]. The tile sizes depend only on (M, Nc), so the Eigen blocking — and
 // with it the summation order inside each element — never depends on the thread count.
 void gemm_tile(bool ta, bool tb, index_t K, const real* A, index_t lda, const real* B, index_t ldb, real* C,
@@ -24,17 +59,23 @@ void gemm_tile(bool ta, bool tb, index_t K, const real* A, index_t lda, const re
   if (K == 0) return;
   // A rows m0.. : [mm, K] (row pitch lda), or (ta) stored [K, M] -> columns m0.. (row pitch lda).
   // B cols n0.. : [K, nn] (row pitch ldb), or (tb) stored [Nc, K] -> rows n0.. (row pitch ldb).
+  constexpr int R = Eigen::RowMajor, Cm = Eigen::ColMajor;
   if (!ta && !tb) {
-    c.noalias() += CMap(A + m0 * lda, mm, K, Eigen::OuterStride<>(lda)) * CMap(B + n0, K, nn, Eigen::OuterStride<>(ldb));
+    const real *a = A + m0 * lda, *b = B + n0;
+    gemm_add<R, R>(c, CMap(a, mm, K, Eigen::OuterStride<>(lda)), CMap(b, K, nn, Eigen::OuterStride<>(ldb)), a, lda, b,
+                   ldb, mm, nn, K);
   } else if (!ta && tb) {
-    c.noalias() += CMap(A + m0 * lda, mm, K, Eigen::OuterStride<>(lda)) *
-                   CMap(B + n0 * ldb, nn, K, Eigen::OuterStride<>(ldb)).transpose();
+    const real *a = A + m0 * lda, *b = B + n0 * ldb;
+    gemm_add<R, Cm>(c, CMap(a, mm, K, Eigen::OuterStride<>(lda)), CMap(b, nn, K, Eigen::OuterStride<>(ldb)).transpose(),
+                    a, lda, b, ldb, mm, nn, K);
   } else if (ta && !tb) {
-    c.noalias() += CMap(A + m0, K, mm, Eigen::OuterStride<>(lda)).transpose() *
-                   CMap(B + n0, K, nn, Eigen::OuterStride<>(ldb));
+    const real *a = A + m0, *b = B + n0;
+    gemm_add<Cm, R>(c, CMap(a, K, mm, Eigen::OuterStride<>(lda)).transpose(), CMap(b, K, nn, Eigen::OuterStride<>(ldb)),
+                    a, lda, b, ldb, mm, nn, K);
   } else {
-    c.noalias() += CMap(A + m0, K, mm, Eigen::OuterStride<>(lda)).transpose() *
-                   CMap(B + n0 * ldb, nn, K, Eigen::OuterStride<>(ldb)).transpose();
+    const real *a = A + m0, *b = B + n0 * ldb;
+    gemm_add<Cm, Cm>(c, CMap(a, K, mm, Eigen::OuterStride<>(lda)).transpose(),
+                     CMap(b, nn, K, Eigen::OuterStride<>(ldb)).transpose(), a, lda, b, ldb, mm, nn, K);
   }
 }
 
@@ -55,12 +96,11 @@ void gemm_ld(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, 
   const index_t tiles = tm * tn;
   const bool par = tiles > 1 && M * Nc * K > (index_t(1) << 18) && !in_parallel();
   (void)par;  // unused without OpenMP
-  CHOREO_OMP_FOR_IF(par)
-  for (index_t t = 0; t < tiles; ++t) {
+  detail::parallel_for(par, tiles, [&](index_t t) {
     const index_t m0 = (t / tn) * kGemmTileM, n0 = (t % tn) * kGemmTileN;
     gemm_tile(ta, tb, K, A, lda, B, ldb, C, ldc, accumulate, m0, std::min(kGemmTileM, M - m0), n0,
               std::min(kGemmTileN, Nc - n0));
-  }
+  });
 }
 
 void gemm(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, const real* B, real* C, bool accumulate) {
@@ -71,18 +111,18 @@ void gemm(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, con
 // Parallel over the batch of matrices (each out[b] belongs to one iteration); a single matrix
 // parallelises over GEMM tiles instead.
 void matmul_forward(real* out, const real* a, const real* b, index_t B, index_t M, index_t K, index_t Nc) {
-  CHOREO_OMP_FOR_IF(B > 1 && B * M * K * Nc > (index_t(1) << 18))
-  for (index_t i = 0; i < B; ++i) gemm(false, false, M, Nc, K, a + i * M * K, b + i * K * Nc, out + i * M * Nc, false);
+  detail::parallel_for(B > 1 && B * M * K * Nc > (index_t(1) << 18), B, [&](index_t i) {
+    gemm(false, false, M, Nc, K, a + i * M * K, b + i * K * Nc, out + i * M * Nc, false);
+  });
 }
 
 void matmul_backward(real* da, real* db, const real* dout, const real* a, const real* b, index_t B, index_t M,
                      index_t K, index_t Nc) {
-  CHOREO_OMP_FOR_IF(B > 1 && B * M * K * Nc > (index_t(1) << 18))
-  for (index_t i = 0; i < B; ++i) {
+  detail::parallel_for(B > 1 && B * M * K * Nc > (index_t(1) << 18), B, [&](index_t i) {
     const real* g = dout + i * M * Nc;
     if (da) gemm(false, true, M, K, Nc, g, b + i * K * Nc, da + i * M * K, true);  // da += g · bᵀ
     if (db) gemm(true, false, K, Nc, M, a + i * M * K, g, db + i * K * Nc, true);  // db += aᵀ · g
-  }
+  });
 }
 
 // ---- linear ---------------------------------------------------------------------------------------
@@ -90,9 +130,9 @@ void linear_forward(real* out, const real* inp, const real* weight, const real* 
                     index_t O) {
   gemm(false, true, M, O, I, inp, weight, out, false);  // out = inp · weightᵀ
   if (!bias) return;
-  CHOREO_OMP_FOR_IF(M * O > detail::kParallelMin)
-  for (index_t m = 0; m < M; ++m)
+  detail::parallel_for(M * O > detail::kParallelMin, M, [&](index_t m) {
     for (index_t o = 0; o < O; ++o) out[m * O + o] += bias[o];
+  });
 }
 
 void linear_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,

@@ -1,5 +1,6 @@
 // Fast kernels (core/kernels.h) against their plain reference loops, at realistic sizes, float build.
 #include <catch2/catch.hpp>
+#include <cstring>
 
 #include "core/kernels.h"
 #include "core/kernels_direct.h"
@@ -33,6 +34,30 @@ TEST_CASE("kernels: gemm matches the reference for every transpose and across ti
         INFO("ta " << ta << " tb " << tb << " accumulate " << acc);
         CHECK(rel_err(c0, c1) < kTol);
       }
+}
+
+TEST_CASE("kernels: gemm (Eigen kernel, scratch packing buffers) equals Eigen's own product bit for bit", "[kernels]") {
+  // One output tile (M <= 256, N <= 2048), so the product Eigen runs is the whole matrix: the block
+  // sizes, and with them every sum, must be exactly those of Eigen's expression.
+  using RowMat = Eigen::Matrix<real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  struct Shape { index_t M, N, K; };
+  for (const Shape sh : {Shape{200, 1500, 480}, Shape{64, 300, 2048}, Shape{3, 4, 5}, Shape{1, 90, 70}, Shape{90, 1, 70}}) {
+    for (int t = 0; t < 4; ++t) {
+      const bool ta = t & 1, tb = t & 2;
+      INFO("M " << sh.M << " N " << sh.N << " K " << sh.K << " ta " << ta << " tb " << tb);
+      const Vec a = randn_vec(sh.M * sh.K, gen()), b = randn_vec(sh.K * sh.N, gen()), c0 = randn_vec(sh.M * sh.N, gen());
+      Vec c = c0;
+      k::gemm(ta, tb, sh.M, sh.N, sh.K, a.data(), b.data(), c.data(), true);
+      Eigen::Map<const RowMat> A(a.data(), ta ? sh.K : sh.M, ta ? sh.M : sh.K);
+      Eigen::Map<const RowMat> B(b.data(), tb ? sh.N : sh.K, tb ? sh.K : sh.N);
+      RowMat e = Eigen::Map<const RowMat>(c0.data(), sh.M, sh.N);
+      if (!ta && !tb) e.noalias() += A * B;
+      if (!ta && tb) e.noalias() += A * B.transpose();
+      if (ta && !tb) e.noalias() += A.transpose() * B;
+      if (ta && tb) e.noalias() += A.transpose() * B.transpose();
+      CHECK(std::memcmp(c.data(), e.data(), sizeof(real) * c.size()) == 0);
+    }
+  }
 }
 
 TEST_CASE("kernels: linear and matmul forward/backward match the reference", "[kernels]") {
