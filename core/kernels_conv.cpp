@@ -167,15 +167,14 @@ thread_local Buffer tl_col, tl_dcol;
 
 // dbias[co] += Σ_n Σ_p dout[n, co, p], dout [N, Co, P]: split by channel, samples in order.
 void bias_grad(real* dbias, const real* dout, index_t N, index_t Co, index_t P) {
-  CHOREO_OMP_FOR_IF(Co > 1 && N * Co * P > detail::kParallelMin)
-  for (index_t co = 0; co < Co; ++co) {
+  detail::parallel_for(Co > 1 && N * Co * P > detail::kParallelMin, Co, [&](index_t co) {
     real s = 0;
     for (index_t n = 0; n < N; ++n) {
       const real* d = dout + (n * Co + co) * P;
       for (index_t i = 0; i < P; ++i) s += d[i];
     }
     dbias[co] += s;
-  }
+  });
 }
 
 void add_bias(real* out, const real* bias, index_t Co, index_t P) {
@@ -187,12 +186,11 @@ void add_bias(real* out, const real* bias, index_t Co, index_t P) {
 
 // dweight [len] += Σ_g partial [G, len], groups in order; split by element.
 void reduce_partials(real* dweight, const real* partial, index_t G, index_t len) {
-  CHOREO_OMP_FOR_IF(G * len > detail::kParallelMin)
-  for (index_t j = 0; j < len; ++j) {
+  detail::parallel_for(G * len > detail::kParallelMin, len, [&](index_t j) {
     real s = dweight[j];
     for (index_t gi = 0; gi < G; ++gi) s += partial[gi * len + j];
     dweight[j] = s;
-  }
+  });
 }
 
 // Samples [begin, end) of group gi when N samples are cut into G contiguous groups.
@@ -214,17 +212,15 @@ void conv2d_forward(real* out, const real* inp, const real* weight, const real* 
   const bool big = conv_macs(g) > kParallelMacs;
   (void)big;
   if (pt.identity()) {  // 1×1: out[n] = weight · inp[n] directly
-    CHOREO_OMP_FOR_IF(g.N > 1 && big)
-    for (index_t n = 0; n < g.N; ++n) {
+    detail::parallel_for(g.N > 1 && big, g.N, [&](index_t n) {
       gemm(false, false, g.Co, P, CK, weight, inp + n * g.Ci * HW, out + n * g.Co * P, false);
       if (bias) add_bias(out + n * g.Co * P, bias, g.Co, P);
-    }
+    });
     return;
   }
   // One work item per (sample, chunk of output positions): each writes its own block of out.
   const index_t cp = chunk_positions(pt), chunks = (P + cp - 1) / cp;
-  CHOREO_OMP_FOR_IF(g.N * chunks > 1 && big)
-  for (index_t item = 0; item < g.N * chunks; ++item) {
+  detail::parallel_for(g.N * chunks > 1 && big, g.N * chunks, [&](index_t item) {
     const index_t n = item / chunks, p0 = (item % chunks) * cp, p1 = std::min(P, p0 + cp);
     real* col = scratch(tl_col, CK * cp);  // [CK, p1 − p0]
     im2col(inp + n * g.Ci * HW, col, pt, p0, p1);
@@ -233,7 +229,7 @@ void conv2d_forward(real* out, const real* inp, const real* weight, const real* 
     if (bias)
       for (index_t co = 0; co < g.Co; ++co)
         for (index_t i = 0; i < p1 - p0; ++i) o[co * P + i] += bias[co];
-  }
+  });
 }
 
 void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
@@ -247,8 +243,7 @@ void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, c
   const index_t G = std::min(g.N, kGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Co, CK] per-group weight gradients
   if (dinp || dweight) {
-    CHOREO_OMP_FOR_IF(G > 1 && conv_macs(g) > kParallelMacs)
-    for (index_t gi = 0; gi < G; ++gi) {
+    detail::parallel_for(G > 1 && conv_macs(g) > kParallelMacs, G, [&](index_t gi) {
       index_t n0, n1;
       group_range(g.N, G, gi, n0, n1);
       for (index_t n = n0; n < n1; ++n)
@@ -278,7 +273,7 @@ void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, c
             }
           }
         }
-    }
+    });
   }
   if (dweight) reduce_partials(dweight, partial.data(), G, WL);
   if (dbias) bias_grad(dbias, dout, g.N, g.Co, P);
@@ -302,8 +297,7 @@ void conv_transpose2d_forward(real* out, const real* inp, const real* weight, co
   const Patch pt = transposed_patch(g);
   const index_t CK = g.Co * g.KH * g.KW, HW = g.H * g.W, P = g.Ho * g.Wo;
   const index_t cp = chunk_positions(pt), chunks = (HW + cp - 1) / cp;
-  CHOREO_OMP_FOR_IF(g.N > 1 && conv_macs(g) > kParallelMacs)
-  for (index_t n = 0; n < g.N; ++n) {
+  detail::parallel_for(g.N > 1 && conv_macs(g) > kParallelMacs, g.N, [&](index_t n) {
     real* o = out + n * g.Co * P;
     std::fill(o, o + g.Co * P, real(0));
     for (index_t c = 0; c < chunks; ++c) {
@@ -314,7 +308,7 @@ void conv_transpose2d_forward(real* out, const real* inp, const real* weight, co
       col2im_add(col, o, pt, p0, p1);
     }
     if (bias) add_bias(o, bias, g.Co, P);
-  }
+  });
 }
 
 void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
@@ -325,8 +319,7 @@ void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const rea
   const index_t G = std::min(g.N, kGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Ci, CK]
   if (dinp || dweight) {
-    CHOREO_OMP_FOR_IF(G > 1 && conv_macs(g) > kParallelMacs)
-    for (index_t gi = 0; gi < G; ++gi) {
+    detail::parallel_for(G > 1 && conv_macs(g) > kParallelMacs, G, [&](index_t gi) {
       index_t n0, n1;
       group_range(g.N, G, gi, n0, n1);
       for (index_t n = n0; n < n1; ++n)
@@ -341,7 +334,7 @@ void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const rea
             gemm_ld(false, true, g.Ci, CK, np, inp + n * g.Ci * HW + p0, HW, dcol, np, partial.data() + gi * WL, CK,
                     n > n0 || c > 0);
         }
-    }
+    });
   }
   if (dweight) reduce_partials(dweight, partial.data(), G, WL);
   if (dbias) bias_grad(dbias, dout, g.N, g.Co, P);
@@ -369,26 +362,24 @@ inline index_t window_argmax(const real* x, index_t W, index_t oh, index_t ow, i
 
 void max_pool2d_forward(real* out, const real* inp, index_t N, index_t C, index_t H, index_t W, int k, int s) {
   const index_t Ho = (H - k) / s + 1, Wo = (W - k) / s + 1;
-  CHOREO_OMP_FOR_IF(N * C > 1 && N * C * H * W > detail::kParallelMin)
-  for (index_t pl = 0; pl < N * C; ++pl) {
+  detail::parallel_for(N * C > 1 && N * C * H * W > detail::kParallelMin, N * C, [&](index_t pl) {
     const real* x = inp + pl * H * W;
     real* o = out + pl * Ho * Wo;
     for (index_t oh = 0; oh < Ho; ++oh)
       for (index_t ow = 0; ow < Wo; ++ow) o[oh * Wo + ow] = x[window_argmax(x, W, oh, ow, k, s)];
-  }
+  });
 }
 
 void max_pool2d_backward(real* dinp, const real* dout, const real* inp, index_t N, index_t C, index_t H, index_t W,
                          int k, int s) {
   const index_t Ho = (H - k) / s + 1, Wo = (W - k) / s + 1;
-  CHOREO_OMP_FOR_IF(N * C > 1 && N * C * H * W > detail::kParallelMin)
-  for (index_t pl = 0; pl < N * C; ++pl) {
+  detail::parallel_for(N * C > 1 && N * C * H * W > detail::kParallelMin, N * C, [&](index_t pl) {
     const real* x = inp + pl * H * W;
     const real* d = dout + pl * Ho * Wo;
     real* dx = dinp + pl * H * W;
     for (index_t oh = 0; oh < Ho; ++oh)
       for (index_t ow = 0; ow < Wo; ++ow) dx[window_argmax(x, W, oh, ow, k, s)] += d[oh * Wo + ow];
-  }
+  });
 }
 
 }  // namespace choreo::kernels

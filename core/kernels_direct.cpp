@@ -150,8 +150,7 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
   const index_t Wp = padded_pitch(W), nvt = (W + 15) / 16, nbands = (H + kRowBand - 1) / kRowBand;
   const index_t items = N * nbands, plane = H * W;
   const __mmask16 tail = tail_mask(W);
-  CHOREO_OMP_FOR_IF(items > 1)
-  for (index_t item = 0; item < items; ++item) {
+  detail::parallel_for(items > 1, items, [&](index_t item) {
     const index_t n = item / nbands, oh0 = (item % nbands) * kRowBand, oh1 = std::min(H, oh0 + kRowBand);
     const index_t rows = oh1 - oh0 + KH - 1;
     float* xp = grow(tl_pad, Ci * rows * Wp);
@@ -171,7 +170,7 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
         for (; co0 < Co; ++co0)
           fwd_tile_nv<1, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
       }
-  }
+  });
 }
 
 // The kernel sizes the models use get their own unrolled instance; others run the generic loops.
@@ -273,8 +272,7 @@ void direct_dweight(float* dweight, const float* dout, const float* x, index_t N
   const index_t plane = H * W;
   const __mmask16 tail = tail_mask(W);
   float* partial = grow(tl_partial, G * WL);
-  CHOREO_OMP_FOR_IF(G > 1)
-  for (index_t gi = 0; gi < G; ++gi) {
+  detail::parallel_for(G > 1, G, [&](index_t gi) {
     float* acc = grow(tl_acc, WL * 16);
     std::memset(acc, 0, sizeof(float) * static_cast<size_t>(WL * 16));
     const index_t n0 = gi * N / G, n1 = (gi + 1) * N / G;
@@ -310,21 +308,19 @@ void direct_dweight(float* dweight, const float* dout, const float* x, index_t N
     }
     float* pg = partial + gi * WL;
     for (index_t i = 0; i < WL; ++i) pg[i] = _mm512_reduce_add_ps(_mm512_loadu_ps(acc + 16 * i));
-  }
-  CHOREO_OMP_FOR_IF(G * WL > detail::kParallelMin)
-  for (index_t i = 0; i < WL; ++i) {
+  });
+  detail::parallel_for(G * WL > detail::kParallelMin, WL, [&](index_t i) {
     float s = dweight[i];
     for (index_t gi = 0; gi < G; ++gi) s += partial[gi * WL + i];
     dweight[i] = s;
-  }
+  });
 }
 
 // dbias[co] += Σ_n Σ_p dout[n, co, p]: one channel per iteration, samples in order, 16 lanes per sum.
 void direct_dbias(float* dbias, const float* dout, index_t N, index_t Co, index_t P) {
   const __mmask16 tail = tail_mask(P);
   const index_t nv = (P + 15) / 16;
-  CHOREO_OMP_FOR_IF(Co > 1 && N * Co * P > detail::kParallelMin)
-  for (index_t co = 0; co < Co; ++co) {
+  detail::parallel_for(Co > 1 && N * Co * P > detail::kParallelMin, Co, [&](index_t co) {
     __m512 s = _mm512_setzero_ps();
     for (index_t n = 0; n < N; ++n) {
       const float* d = dout + (n * Co + co) * P;
@@ -332,7 +328,7 @@ void direct_dbias(float* dbias, const float* dout, index_t N, index_t Co, index_
         s = _mm512_add_ps(s, _mm512_maskz_loadu_ps(j == nv - 1 ? tail : __mmask16(0xFFFF), d + 16 * j));
     }
     dbias[co] += _mm512_reduce_add_ps(s);
-  }
+  });
 }
 
 }  // namespace

@@ -31,8 +31,7 @@ void gru_forward(real* out, real* cache, const real* inp, const real* h0, const 
   else h.zero();
   for (index_t t = 0; t < T; ++t) {
     linear_forward(gh.data(), h.data(), w_hh, b_hh, N, Hd, G);
-    CHOREO_OMP_FOR_IF(N > 1 && N * Hd > 4096)
-    for (index_t n = 0; n < N; ++n) {
+    detail::parallel_for(N > 1 && N * Hd > 4096, N, [&](index_t n) {
       const real* a = gi.data() + (n * T + t) * G;
       const real* b = gh.data() + n * G;
       real* hn = h.data() + n * Hd;
@@ -53,7 +52,7 @@ void gru_forward(real* out, real* cache, const real* inp, const real* h0, const 
           c[3 * Hd + j] = ghn;
         }
       }
-    }
+    });
   }
 }
 
@@ -67,8 +66,7 @@ void gru_backward(real* dinp, real* dh0, real* dw_ih, real* dw_hh, real* db_ih, 
   Buffer dh(N * Hd);         // [N, Hd] gradient flowing into the current hidden state
   dh.zero();
   for (index_t t = T - 1; t >= 0; --t) {
-    CHOREO_OMP_FOR_IF(N > 1 && N * Hd > 4096)
-    for (index_t n = 0; n < N; ++n) {
+    detail::parallel_for(N > 1 && N * Hd > 4096, N, [&](index_t n) {
       const index_t row = n * T + t;
       const real* c = cache + row * 4 * Hd;
       const real* hp = t > 0 ? out + (row - 1) * Hd : (h0 ? h0 + n * Hd : nullptr);
@@ -92,7 +90,7 @@ void gru_backward(real* dinp, real* dh0, real* dw_ih, real* dw_hh, real* db_ih, 
         b[2 * Hd + j] = bt[2 * Hd + j] = dan * r;
         dhn[j] = d * z;  // the direct path h' = … + z ⊙ h
       }
-    }
+    });
     gemm(false, false, N, Hd, G, dgh_t.data(), w_hh, dh.data(), true);  // dh += dgh_t [N, 3Hd] · W_hh [3Hd, Hd]
   }
   if (dh0)

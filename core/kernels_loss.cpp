@@ -46,8 +46,7 @@ double geodesic_forward(real* angle, const real* pred, const real* target, index
   thread_local std::vector<double> partial;  // reused across calls
   partial.assign(static_cast<size_t>(chunks), 0.0);
   double* ps = partial.data();
-  CHOREO_OMP_FOR_IF(chunks > 1)
-  for (index_t c = 0; c < chunks; ++c) {
+  detail::parallel_for(chunks > 1, chunks, [&](index_t c) {
     double s = 0;
     for (index_t q = c * kQuatChunk, e = std::min(Q, (c + 1) * kQuatChunk); q < e; ++q) {
       double qh[4], w, v[3];
@@ -57,22 +56,21 @@ double geodesic_forward(real* angle, const real* pred, const real* target, index
       s += th;
     }
     ps[c] = s;
-  }
+  });
   double total = 0;
   for (index_t c = 0; c < chunks; ++c) total += ps[c];
   return total;
 }
 
 void geodesic_backward(real* dpred, real* dtarget, real scale, const real* pred, const real* target, index_t Q) {
-  CHOREO_OMP_FOR_IF(Q > 4096)
-  for (index_t q = 0; q < Q; ++q) {
+  detail::parallel_for(Q > 4096, Q, [&](index_t q) {
     const real* p = pred + 4 * q;
     const real* t = target + 4 * q;
     double qh[4], w, v[3];
     const double n = relative(p, t, qh, w, v);
     const double s = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), c = std::abs(w);
     const double den = s * s + c * c;
-    if (den <= 0) continue;
+    if (den <= 0) return;  // (next quaternion)
     // θ = 2 atan2(s, c): dθ/ds = 2c/den, dθ/dc = −2s/den; ds/dv = v/s (taken as 0 at s = 0, where θ
     // has a kink like |x|; also below kTinyVec), dc/dw = sign(w) (0 at w = 0).
     const double gw = scale * (-2.0 * s / den) * (w > 0 ? 1.0 : (w < 0 ? -1.0 : 0.0));
@@ -98,7 +96,7 @@ void geodesic_backward(real* dpred, real* dtarget, real scale, const real* pred,
       dtarget[4 * q] += static_cast<real>(gw * qh[0] - (gv[0] * qh[1] + gv[1] * qh[2] + gv[2] * qh[3]));
       for (int j = 0; j < 3; ++j) dtarget[4 * q + 1 + j] += static_cast<real>(gw * qh[1 + j] + qh[0] * gv[j] - gvxb[j]);
     }
-  }
+  });
 }
 
 }  // namespace choreo::kernels

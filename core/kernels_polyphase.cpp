@@ -48,8 +48,7 @@ real* grow(Buffer& b, index_t n) {
 // The branch-free inner loops (full groups of s samples, then the tail) let GCC vectorise them.
 void split_phases(real* ph, const real* x, const ConvGeom& g, const Polyphase& pp) {
   const index_t L = g.W, Lo = g.Wo, s = pp.s, full = L / s;
-  CHOREO_OMP_FOR_IF(g.N * g.Ci * L > detail::kParallelMin)  // each (n, ci) writes its own phases
-  for (index_t nc = 0; nc < g.N * g.Ci; ++nc) {
+  detail::parallel_for(g.N * g.Ci * L > detail::kParallelMin, g.N * g.Ci, [&](index_t nc) {
     const real* src = x + nc * L;
     real* d = ph + nc * s * Lo;
     if (s == 2) {
@@ -65,14 +64,13 @@ void split_phases(real* ph, const real* x, const ConvGeom& g, const Polyphase& p
     }
     for (index_t r = 0; r < s; ++r)
       for (index_t i = full; i < Lo; ++i) d[r * Lo + i] = s * i + r < L ? src[s * i + r] : real(0);
-  }
+  }); // each (n, ci) writes its own phases
 }
 
 // The inverse scatter, ADDING into dx [N, Ci, L].
 void merge_phases_add(real* dx, const real* dph, const ConvGeom& g, const Polyphase& pp) {
   const index_t L = g.W, Lo = g.Wo, s = pp.s, full = L / s;
-  CHOREO_OMP_FOR_IF(g.N * g.Ci * L > detail::kParallelMin)  // each (n, ci) adds into its own row
-  for (index_t nc = 0; nc < g.N * g.Ci; ++nc) {
+  detail::parallel_for(g.N * g.Ci * L > detail::kParallelMin, g.N * g.Ci, [&](index_t nc) {
     const real* src = dph + nc * s * Lo;
     real* d = dx + nc * L;
     if (s == 2) {
@@ -88,7 +86,7 @@ void merge_phases_add(real* dx, const real* dph, const ConvGeom& g, const Polyph
     }
     for (index_t r = 0; r < s; ++r)
       for (index_t i = full; i < Lo && s * i + r < L; ++i) d[s * i + r] += src[r * Lo + i];
-  }
+  }); // each (n, ci) adds into its own row
 }
 
 // Equivalent kernel tap (co, ci·s + r, q + Q) <-> original tap (co, ci, k = s·q + r + p), or −1 if no k.

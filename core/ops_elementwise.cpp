@@ -73,8 +73,9 @@ Tensor binary(const char* name, const Tensor& a, const Tensor& b) {
   real* po = out.data();
   if (g.same) {
     const index_t n = out.numel();
-    CHOREO_OMP_FOR_IF(n > kParallelMin)
-    for (index_t i = 0; i < n; ++i) po[i] = Op::f(pa[i], pb[i]);
+    detail::parallel_for(n > kParallelMin, n, [&](index_t i) {
+      po[i] = Op::f(pa[i], pb[i]);
+    });
   } else {
     for_each_broadcast(g, [&](index_t o, index_t ia, index_t ib) { po[o] = Op::f(pa[ia], pb[ib]); });
   }
@@ -88,11 +89,10 @@ Tensor binary(const char* name, const Tensor& a, const Tensor& b) {
     real* gb = grad_of(b);
     if (g.same) {
       const index_t n = o.shape.numel();
-      CHOREO_OMP_FOR_IF(n > kParallelMin)
-      for (index_t i = 0; i < n; ++i) {
+      detail::parallel_for(n > kParallelMin, n, [&](index_t i) {
         if (ga) ga[i] += go[i] * Op::dx(pa[i], pb[i], y[i]);
         if (gb) gb[i] += go[i] * Op::dy(pa[i], pb[i], y[i]);
-      }
+      });
     } else {
       for_each_broadcast(g, [&](index_t i, index_t ia, index_t ib) {
         if (ga) ga[ia] += go[i] * Op::dx(pa[ia], pb[ib], y[i]);
@@ -130,8 +130,9 @@ Tensor unary(const char* name, const Tensor& a, F f, D d) {
   const real* pa = a.data();
   real* po = out.data();
   const index_t n = a.numel();
-  CHOREO_OMP_FOR_IF(n > kParallelMin)
-  for (index_t i = 0; i < n; ++i) po[i] = f(pa[i]);
+  detail::parallel_for(n > kParallelMin, n, [&](index_t i) {
+    po[i] = f(pa[i]);
+  });
   // Saves the input a; the output values are read from the node's own TensorImpl.
   return record(out, name, {a}, [a, d](TensorImpl& o) {
     real* ga = grad_of(a);
@@ -140,8 +141,9 @@ Tensor unary(const char* name, const Tensor& a, F f, D d) {
     const real* y = o.data.data();
     const real* x = a.data();
     const index_t n = o.shape.numel();
-    CHOREO_OMP_FOR_IF(n > kParallelMin)
-    for (index_t i = 0; i < n; ++i) ga[i] += go[i] * d(x[i], y[i]);
+    detail::parallel_for(n > kParallelMin, n, [&](index_t i) {
+      ga[i] += go[i] * d(x[i], y[i]);
+    });
   });
 }
 
@@ -219,16 +221,17 @@ Tensor dropout(const Tensor& a, real p, Generator& gen, bool training) {
   Tensor out = Tensor::empty(a.shape());
   const real* x = a.data();
   real* y = out.data();
-  CHOREO_OMP_FOR_IF(n > kParallelMin / 8)
-  for (index_t i = 0; i < n; ++i) y[i] = dropout_keep(g, base, i, pd) ? x[i] * scale : real(0);
+  detail::parallel_for(n > kParallelMin / 8, n, [&](index_t i) {
+    y[i] = dropout_keep(g, base, i, pd) ? x[i] * scale : real(0);
+  });
   return record(out, "dropout", {a}, [a, g, base, pd, scale](TensorImpl& o) {
     real* ga = grad_of(a);
     if (!ga) return;
     const real* go = o.grad.data();
     const index_t n = o.shape.numel();
-    CHOREO_OMP_FOR_IF(n > kParallelMin / 8)
-    for (index_t i = 0; i < n; ++i)
+    detail::parallel_for(n > kParallelMin / 8, n, [&](index_t i) {
       if (dropout_keep(g, base, i, pd)) ga[i] += go[i] * scale;
+    });
   });
 }
 

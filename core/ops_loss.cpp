@@ -64,12 +64,11 @@ Tensor pointwise_loss(const char* name, const Tensor& pred, const Tensor& target
     const real go = o.grad.data()[0] / static_cast<real>(n ? n : 1);
     const real* p = pred.data();
     const real* t = target.data();
-    CHOREO_OMP_FOR_IF(n > detail::kParallelMin)
-    for (index_t i = 0; i < n; ++i) {
+    detail::parallel_for(n > detail::kParallelMin, n, [&](index_t i) {
       const real g = go * df(p[i] - t[i]);
       if (gp) gp[i] += g;
       if (gt) gt[i] -= g;
-    }
+    });
   });
 }
 }  // namespace

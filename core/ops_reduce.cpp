@@ -28,12 +28,11 @@ double sum_all(const real* x, index_t n) {
   }
   Tensor partial = Tensor::empty({chunks});  // from the caching allocator
   real* p = partial.data();
-  CHOREO_OMP_FOR_IF(n > kParallelMin)
-  for (index_t c = 0; c < chunks; ++c) {
+  detail::parallel_for(n > kParallelMin, chunks, [&](index_t c) {
     double s = 0;
     for (index_t i = c * kSumChunk, e = std::min(n, (c + 1) * kSumChunk); i < e; ++i) s += x[i];
     p[c] = static_cast<real>(s);
-  }
+  });
   double s = 0;
   for (index_t c = 0; c < chunks; ++c) s += p[c];
   return s;
@@ -50,8 +49,7 @@ Tensor reduce_all(const char* name, const Tensor& a, bool mean) {
     if (!ga) return;
     const real g = o.grad.data()[0] * scale;
     const index_t n = a.numel();
-    CHOREO_OMP_FOR_IF(n > kParallelMin)
-    for (index_t i = 0; i < n; ++i) ga[i] += g;
+    detail::parallel_for(n > kParallelMin, n, [&](index_t i) { ga[i] += g; });
   });
 }
 
@@ -67,24 +65,23 @@ Tensor reduce_dim(const char* name, const Tensor& a, int dim, bool keepdim, bool
   const real scale = mean ? real(1) / static_cast<real>(D > 0 ? D : 1) : real(1);
   const real* x = a.data();
   real* y = out.data();
-  CHOREO_OMP_FOR_IF(outer > 1 && a.numel() > kParallelMin)
-  for (index_t o = 0; o < outer; ++o) {
+  detail::parallel_for(outer > 1 && a.numel() > kParallelMin, outer, [&](index_t o) {
     real* yo = y + o * inner;
     for (index_t k = 0; k < D; ++k) {
       const real* xk = x + (o * D + k) * inner;
       for (index_t i = 0; i < inner; ++i) yo[i] += xk[i];
     }
     for (index_t i = 0; i < inner; ++i) yo[i] *= scale;
-  }
+  });
   // Saves the geometry only: each input element's gradient is its output's gradient (· 1/D).
   return record(out, name, {a}, [a, outer, D, inner, scale](TensorImpl& o) {
     real* ga = grad_of(a);
     if (!ga) return;
     const real* go = o.grad.data();
-    CHOREO_OMP_FOR_IF(outer > 1 && outer * D * inner > kParallelMin)
-    for (index_t oo = 0; oo < outer; ++oo)
+    detail::parallel_for(outer > 1 && outer * D * inner > kParallelMin, outer, [&](index_t oo) {
       for (index_t k = 0; k < D; ++k)
         for (index_t i = 0; i < inner; ++i) ga[(oo * D + k) * inner + i] += go[oo * inner + i] * scale;
+    });
   });
 }
 
@@ -96,8 +93,7 @@ Tensor softmax_impl(const char* name, const Tensor& a, int dim, bool log) {
   Tensor out = Tensor::empty(s);
   const real* x = a.data();
   real* y = out.data();
-  CHOREO_OMP_FOR_IF(outer > 1 && a.numel() > kParallelMin)
-  for (index_t o = 0; o < outer; ++o)
+  detail::parallel_for(outer > 1 && a.numel() > kParallelMin, outer, [&](index_t o) {
     for (index_t i = 0; i < inner; ++i) {
       const real* xo = x + o * D * inner + i;
       real* yo = y + o * D * inner + i;
@@ -112,6 +108,7 @@ Tensor softmax_impl(const char* name, const Tensor& a, int dim, bool log) {
         for (index_t k = 0; k < D; ++k) yo[k * inner] = std::exp(xo[k * inner] - mx) / z;
       }
     }
+  });
   // Saves nothing extra: both rules need only the output y (the node's own data).
   //   softmax:      dx = y ⊙ (g − Σ_k g_k y_k)
   //   log_softmax:  dx = g − softmax(x) · Σ_k g_k,   softmax(x) = exp(y)
@@ -120,8 +117,7 @@ Tensor softmax_impl(const char* name, const Tensor& a, int dim, bool log) {
     if (!ga) return;
     const real* go = o.grad.data();
     const real* y = o.data.data();
-    CHOREO_OMP_FOR_IF(outer > 1 && outer * D * inner > kParallelMin)
-    for (index_t oo = 0; oo < outer; ++oo)
+    detail::parallel_for(outer > 1 && outer * D * inner > kParallelMin, outer, [&](index_t oo) {
       for (index_t i = 0; i < inner; ++i) {
         const index_t base = oo * D * inner + i;
         real dot = 0;
@@ -131,6 +127,7 @@ Tensor softmax_impl(const char* name, const Tensor& a, int dim, bool log) {
           ga[j] += log ? go[j] - std::exp(y[j]) * dot : y[j] * (go[j] - dot);
         }
       }
+    });
   });
 }
 

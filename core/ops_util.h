@@ -1,24 +1,36 @@
-// Internal helpers shared by the ops_*.cpp and kernels_*.cpp files (not public API): an OpenMP
-// pragma that disappears in the OpenMP-off build, dim normalisation, and small error helpers.
+// Internal helpers shared by the ops_*.cpp and kernels_*.cpp files (not public API): the parallel
+// loop (OpenMP, or plain in the OpenMP-off build), dim normalisation, and small error helpers.
 #pragma once
 #include <stdexcept>
 #include <string>
 
 #include "core/tensor.h"
-
-#define CHOREO_PRAGMA(x) _Pragma(#x)
 #ifdef _OPENMP
-// Static schedule only: iteration i always lands in the same place of the loop order, and every
-// parallel loop in choreo writes each output from exactly one iteration (split by output).
-#define CHOREO_OMP_FOR_IF(cond) CHOREO_PRAGMA(omp parallel for schedule(static) if (cond))
-#else
-#define CHOREO_OMP_FOR_IF(cond)
+#include <omp.h>
 #endif
 
 namespace choreo::detail {
 
 // Below this many elements an elementwise loop stays on one thread (forking costs more).
 constexpr index_t kParallelMin = index_t(1) << 15;
+
+// body(i) for i in [0, n): split over the OpenMP threads (static schedule: each output still comes
+// from exactly one iteration) when `parallel` holds and there is a second thread to use; otherwise a
+// plain loop that does not enter an OpenMP region at all — libgomp mallocs (and frees) a team for
+// every region that ends up running on one thread, which would put a heap allocation in every op.
+template <class Body>
+inline void parallel_for(bool parallel, index_t n, Body&& body) {
+#ifdef _OPENMP
+  if (parallel && n > 1 && omp_get_max_threads() > 1 && !omp_in_parallel()) {
+#pragma omp parallel for schedule(static)
+    for (index_t i = 0; i < n; ++i) body(i);
+    return;
+  }
+#else
+  (void)parallel;
+#endif
+  for (index_t i = 0; i < n; ++i) body(i);
+}
 
 // Maps a possibly negative dim into [0, ndim); throws naming the op and the shape otherwise.
 inline int normalize_dim(const char* op, int dim, const Shape& s) {

@@ -7,13 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-// OpenMP pragmas that vanish (without "unknown pragma" warnings) in the OpenMP-off build.
-#define CHOREO_OPTIM_PRAGMA(x) _Pragma(#x)
-#ifdef _OPENMP
-#define CHOREO_OPTIM_PARALLEL_FOR(cond) CHOREO_OPTIM_PRAGMA(omp parallel for schedule(static) if (cond))
-#else
-#define CHOREO_OPTIM_PARALLEL_FOR(cond)
-#endif
+#include "core/ops_util.h"
 
 namespace choreo {
 
@@ -156,21 +150,19 @@ void SGD::step() {
     if (mom != 0) {
       bool first = false;
       real* buf = buffer(i, "momentum_buffer", &first).data();
-      CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
-      for (index_t k = 0; k < n; ++k) {
+      detail::parallel_for(n > kParallelMin, n, [&](index_t k) {
         real d = maximize ? -g[k] : g[k];
         if (wd != 0) d = d + wd * w[k];
         buf[k] = first ? d : buf[k] * mom + damp1 * d;  // torch: buf = clone(d_p) on the first step
         const real upd = nesterov ? d + mom * buf[k] : buf[k];
         w[k] = w[k] - lr * upd;
-      }
+      });
     } else {
-      CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
-      for (index_t k = 0; k < n; ++k) {
+      detail::parallel_for(n > kParallelMin, n, [&](index_t k) {
         real d = maximize ? -g[k] : g[k];
         if (wd != 0) d = d + wd * w[k];
         w[k] = w[k] - lr * d;
-      }
+      });
     }
   }
 }
@@ -230,8 +222,7 @@ void Adam::step() {
     const real step_size = static_cast<real>(lr_ / bc1);
     const real bc2_sqrt = static_cast<real>(std::sqrt(bc2));
     const index_t n = p.numel();
-    CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
-    for (index_t k = 0; k < n; ++k) {
+    detail::parallel_for(n > kParallelMin, n, [&](index_t k) {
       real d = maximize ? -g[k] : g[k];
       if (wd != 0) d = d + wd * w[k];
       m[k] = m[k] * b1 + one_b1 * d;
@@ -243,7 +234,7 @@ void Adam::step() {
       }
       const real denom = std::sqrt(second) / bc2_sqrt + eps;
       w[k] = w[k] - step_size * (m[k] / denom);
-    }
+    });
   }
 }
 
@@ -298,8 +289,7 @@ void RMSprop::step() {
     real* ga = centered ? buffer(i, "grad_avg").data() : nullptr;
     real* buf = mom > 0 ? buffer(i, "momentum_buffer").data() : nullptr;
     const index_t n = p.numel();
-    CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
-    for (index_t k = 0; k < n; ++k) {
+    detail::parallel_for(n > kParallelMin, n, [&](index_t k) {
       real d = maximize ? -g[k] : g[k];
       if (wd != 0) d = d + wd * w[k];
       sq[k] = sq[k] * alpha + one_alpha * (d * d);
@@ -317,7 +307,7 @@ void RMSprop::step() {
       } else {
         w[k] = w[k] - lr * (d / avg);
       }
-    }
+    });
   }
 }
 
@@ -431,13 +421,12 @@ double clip_grad_norm_impl(const List& params, double max_norm, Get tensor_of) {
     const index_t nb = (n + kBlock - 1) / kBlock;
     partial.assign(static_cast<size_t>(nb), 0.0);
     double* part = partial.data();
-    CHOREO_OPTIM_PARALLEL_FOR(nb > 4)
-    for (index_t b = 0; b < nb; ++b) {
+    detail::parallel_for(nb > 4, nb, [&](index_t b) {
       double s = 0;
       const index_t end = std::min(n, (b + 1) * kBlock);
       for (index_t k = b * kBlock; k < end; ++k) s += static_cast<double>(g[k]) * g[k];
       part[b] = s;
-    }
+    });
     for (index_t b = 0; b < nb; ++b) total_sq += part[b];  // fixed order
   }
   const double total = std::sqrt(total_sq);
@@ -449,8 +438,9 @@ double clip_grad_norm_impl(const List& params, double max_norm, Get tensor_of) {
       if (!p.has_grad()) continue;
       real* g = const_cast<Tensor&>(p).grad();
       const index_t n = p.numel();
-      CHOREO_OPTIM_PARALLEL_FOR(n > kParallelMin)
-      for (index_t k = 0; k < n; ++k) g[k] *= c;
+      detail::parallel_for(n > kParallelMin, n, [&](index_t k) {
+        g[k] *= c;
+      });
     }
   }
   return total;

@@ -1,6 +1,8 @@
 // Philox4x32-10 and the fills built on it. See rng.h.
 #include "core/rng.h"
 
+#include "core/ops_util.h"
+
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -47,14 +49,13 @@ void fill_uniform(Tensor& t, real lo, real hi, Generator& gen) {
   const index_t n = t.numel();
   const std::uint64_t base = gen.reserve(static_cast<std::uint64_t>((n + 1) / 2));
   real* p = t.data();
-#pragma omp parallel for schedule(static) if (n > 65536)
-  for (index_t j = 0; j < (n + 1) / 2; ++j) {
+  detail::parallel_for(n > 65536, (n + 1) / 2, [&](index_t j) {
     auto b = gen.block(base + static_cast<std::uint64_t>(j));
     for (int h = 0; h < 2 && 2 * j + h < n; ++h) {
       const double u = u01_from_bits(b[static_cast<size_t>(2 * h)], b[static_cast<size_t>(2 * h + 1)]);
       p[2 * j + h] = static_cast<real>(lo + (hi - lo) * u);
     }
-  }
+  });
 }
 
 // Box–Muller on block (base + i): one normal per block keeps value i independent of the split.
@@ -62,13 +63,12 @@ void fill_normal(Tensor& t, real mean, real stddev, Generator& gen) {
   const index_t n = t.numel();
   const std::uint64_t base = gen.reserve(static_cast<std::uint64_t>(n));
   real* p = t.data();
-#pragma omp parallel for schedule(static) if (n > 65536)
-  for (index_t i = 0; i < n; ++i) {
+  detail::parallel_for(n > 65536, n, [&](index_t i) {
     auto b = gen.block(base + static_cast<std::uint64_t>(i));
     const double u1 = 1.0 - u01_from_bits(b[0], b[1]);
     const double u2 = u01_from_bits(b[2], b[3]);
     p[i] = static_cast<real>(mean + stddev * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2));
-  }
+  });
 }
 
 std::vector<int> randperm(int n, Generator& gen) {
