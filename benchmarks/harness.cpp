@@ -28,11 +28,13 @@ double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// One repetition, counting operator new calls and tensor-cache misses it caused.
+// One repetition, counting heap allocations (malloc family, which operator new uses too) and tensor-cache misses it caused.
 double run_counted(Case& c, long& news, long& misses) {
   const long a0 = heap_allocations(), m0 = alloc_stats().system_allocs;
   const double t0 = now_ms();
+  trace_allocations(true);
   c.run();
+  trace_allocations(false);
   const double t = now_ms() - t0;
   news = heap_allocations() - a0;
   misses = alloc_stats().system_allocs - m0;

@@ -43,7 +43,7 @@ struct Result {
   int threads = 1;
   int reps = 0;
   double median_ms = 0, min_ms = 0, gflops = 0, peak_pct = 0;
-  long allocs_per_rep = -1;         // operator new calls per steady-state rep (-1: not measured)
+  long allocs_per_rep = -1;         // heap allocations (malloc family) per steady-state rep (-1: not measured)
   long tensor_cache_misses = -1;    // tensor-storage cache misses per steady-state rep
   std::string validation;           // "ok" or the failure
 };
@@ -70,7 +70,8 @@ struct Options {
 // Runs the selected cases, printing a table to stdout. Returns 0 if every case validated.
 int run_cases(const Options& opt);
 
-// Heap allocations counted by the global operator new hook since start.
+// Heap allocations (malloc, calloc, realloc, aligned allocations — operator new included) since start.
 long heap_allocations();
+void trace_allocations(bool on);  // backtraces of allocations while on, if CHOREO_ALLOC_TRACE=1
 
 }  // namespace choreo::bench
