@@ -89,29 +89,28 @@ TEST_CASE("kernels: linear and matmul forward/backward match the reference", "[k
 }
 
 namespace {
-void check_conv2d(const k::ConvGeom& g, bool one_d) {
+using ConvFwd = void (*)(real*, const real*, const real*, const real*, const k::ConvGeom&);
+using ConvBwd = void (*)(real*, real*, real*, const real*, const real*, const real*, const k::ConvGeom&);
+
+// A conv kernel pair against the reference pair on random data; backward must ADD into prefilled
+// gradient buffers.
+void check_conv(const k::ConvGeom& g, ConvFwd fwd, ConvFwd fwd_ref, ConvBwd bwd, ConvBwd bwd_ref) {
   const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Co * g.Ci * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
   Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
   Vec y0 = zeros(ny), y1 = zeros(ny);
-  if (one_d) {
-    k::conv1d_forward(y0.data(), x.data(), w.data(), b.data(), g);
-    k::conv1d_forward_ref(y1.data(), x.data(), w.data(), b.data(), g);
-  } else {
-    k::conv2d_forward(y0.data(), x.data(), w.data(), b.data(), g);
-    k::conv2d_forward_ref(y1.data(), x.data(), w.data(), b.data(), g);
-  }
+  fwd(y0.data(), x.data(), w.data(), b.data(), g);
+  fwd_ref(y1.data(), x.data(), w.data(), b.data(), g);
   CHECK(rel_err(y0, y1) < kTol);
   Vec dx0 = prefilled(nx), dw0 = prefilled(nw), db0 = prefilled(g.Co), dx1 = dx0, dw1 = dw0, db1 = db0;
-  if (one_d) {
-    k::conv1d_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
-    k::conv1d_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
-  } else {
-    k::conv2d_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
-    k::conv2d_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
-  }
+  bwd(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
+  bwd_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
   CHECK(rel_err(dx0, dx1) < kTol);
   CHECK(rel_err(dw0, dw1) < kTol);
   CHECK(rel_err(db0, db1) < kTol);
+}
+void check_conv2d(const k::ConvGeom& g, bool one_d) {
+  if (one_d) check_conv(g, k::conv1d_forward, k::conv1d_forward_ref, k::conv1d_backward, k::conv1d_backward_ref);
+  else check_conv(g, k::conv2d_forward, k::conv2d_forward_ref, k::conv2d_backward, k::conv2d_backward_ref);
 }
 }  // namespace
 
@@ -142,18 +141,7 @@ namespace {
 void check_direct(k::ConvGeom g) {
   g.finish();
   REQUIRE(k::conv_direct_ok(g));
-  const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Co * g.Ci * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
-  Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
-  Vec y0 = zeros(ny), y1 = zeros(ny);
-  k::conv_direct_forward(y0.data(), x.data(), w.data(), b.data(), g);
-  k::conv2d_forward_ref(y1.data(), x.data(), w.data(), b.data(), g);
-  CHECK(rel_err(y0, y1) < kTol);
-  Vec dx0 = prefilled(nx), dw0 = prefilled(nw), db0 = prefilled(g.Co), dx1 = dx0, dw1 = dw0, db1 = db0;
-  k::conv_direct_backward(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
-  k::conv2d_backward_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
-  CHECK(rel_err(dx0, dx1) < kTol);
-  CHECK(rel_err(dw0, dw1) < kTol);
-  CHECK(rel_err(db0, db1) < kTol);
+  check_conv(g, k::conv_direct_forward, k::conv2d_forward_ref, k::conv_direct_backward, k::conv2d_backward_ref);
 }
 k::ConvGeom geom(index_t N, index_t Ci, index_t Co, index_t H, index_t W, index_t KH, index_t KW) {
   k::ConvGeom g;

@@ -16,28 +16,14 @@
 #include "nn/checkpoint.h"
 #include "nn/inpaint_net.h"
 #include "tests/support/shared_data.h"
+#include "tests/support/thread_scope.h"
 
 using namespace choreo;
 using namespace choreo::nn;
 
 namespace {
 
-struct ThreadScope {
-  explicit ThreadScope(int n) {
-#ifdef _OPENMP
-    prev = omp_get_max_threads();
-    omp_set_num_threads(n);
-#else
-    (void)n;
-#endif
-  }
-  ~ThreadScope() {
-#ifdef _OPENMP
-    omp_set_num_threads(prev);
-#endif
-  }
-  int prev = 1;
-};
+using choreo::test::ThreadScope;
 
 std::vector<real> flat(const Module& m) {
   std::vector<real> all;

@@ -25,6 +25,7 @@
 #include "core/optim.h"
 #include "nn/cau_predictor.h"
 #include "nn/inpaint_net.h"
+#include "tests/support/thread_scope.h"
 
 namespace {
 std::atomic<long> g_news{0};  // operator new calls on any thread (OpenMP workers included)
@@ -94,22 +95,7 @@ using namespace choreo::nn;
 
 namespace {
 
-struct ThreadScope {
-  explicit ThreadScope(int n) {
-#ifdef _OPENMP
-    prev = omp_get_max_threads();
-    omp_set_num_threads(n);
-#else
-    (void)n;
-#endif
-  }
-  ~ThreadScope() {
-#ifdef _OPENMP
-    omp_set_num_threads(prev);
-#endif
-  }
-  int prev = 1;
-};
+using choreo::test::ThreadScope;
 
 // Runs `step` twice to warm up, then returns the operator-new calls made by a third run. The third
 // run must also be served entirely from the caches: no tensor-storage miss and no small-object pool
