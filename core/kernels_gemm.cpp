@@ -4,9 +4,6 @@
 
 #include "core/kernels.h"
 #include "core/ops_util.h"
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace choreo::kernels {
 namespace {
@@ -79,14 +76,6 @@ void gemm_tile(bool ta, bool tb, index_t K, const real* A, index_t lda, const re
   }
 }
 
-bool in_parallel() {
-#ifdef _OPENMP
-  return omp_in_parallel() != 0;
-#else
-  return true;
-#endif
-}
-
 }  // namespace
 
 void gemm_ld(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, index_t lda, const real* B,
@@ -94,8 +83,7 @@ void gemm_ld(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, 
   if (M <= 0 || Nc <= 0) return;
   const index_t tm = (M + kGemmTileM - 1) / kGemmTileM, tn = (Nc + kGemmTileN - 1) / kGemmTileN;
   const index_t tiles = tm * tn;
-  const bool par = tiles > 1 && M * Nc * K > (index_t(1) << 18) && !in_parallel();
-  (void)par;  // unused without OpenMP
+  const bool par = tiles > 1 && M * Nc * K > (index_t(1) << 18);  // inside a parallel region: serial
   detail::parallel_for(par, tiles, [&](index_t t) {
     const index_t m0 = (t / tn) * kGemmTileM, n0 = (t % tn) * kGemmTileN;
     gemm_tile(ta, tb, K, A, lda, B, ldb, C, ldc, accumulate, m0, std::min(kGemmTileM, M - m0), n0,

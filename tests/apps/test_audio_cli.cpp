@@ -100,8 +100,7 @@ TEST_CASE("cli audio: truncated FLAC warns by default, fails with --strict and w
   s.seconds = 10;
   const auto x = choreo::test::synthesize(s);
   choreo::test::write_audio(dir + "/full.flac", x.x, 44100, 1, SF_FORMAT_FLAC | SF_FORMAT_PCM_16);
-  const std::string bytes = choreo::read_file(dir + "/full.flac");
-  choreo::write_file_atomic(dir + "/cut.flac", bytes.substr(0, bytes.size() * 9 / 10));
+  choreo::test::truncate_copy(dir + "/full.flac", dir + "/cut.flac", 0.9);
   std::string out;
   CHECK(run_command(choreo_binary() + " features " + dir + "/cut.flac -o " + dir + "/strict --strict", &out) == 1);
   CHECK_THAT(out, Catch::Contains("cut.flac: truncated"));

@@ -4,6 +4,8 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -97,6 +99,13 @@ inline void write_audio(const std::string& path, const std::vector<float>& inter
   }
   sf_writef_float(f, interleaved.data(), sf_count_t(interleaved.size() / size_t(channels)));
   sf_close(f);
+}
+
+// Copies the first `keep` fraction of a file's bytes (a stream that breaks off, header intact).
+inline void truncate_copy(const std::string& from, const std::string& to, double keep) {
+  std::ifstream in(from, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(to, std::ios::binary).write(bytes.data(), std::streamsize(double(bytes.size()) * keep));
 }
 
 }  // namespace choreo::test

@@ -23,11 +23,6 @@ std::string error_of(const std::string& path, const DecodeOptions& o = {}) {
   }
   return "";
 }
-void truncate_copy(const std::string& from, const std::string& to, double keep) {
-  std::ifstream in(from, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::ofstream(to, std::ios::binary).write(bytes.data(), std::streamsize(double(bytes.size()) * keep));
-}
 }  // namespace
 
 TEST_CASE("decode: any rate and channel count -> mono at 44.1 kHz") {
@@ -81,7 +76,7 @@ TEST_CASE("bad input: truncated FLAC is an error, or the decoded part when allow
   const auto s = choreo::test::synthesize(spec);
   choreo::test::write_audio(dir + "/full.flac", s.x, 44100, 1, SF_FORMAT_FLAC | SF_FORMAT_PCM_16);
   // Cut near the end: the header (and the first frames) are intact, the stream breaks off.
-  truncate_copy(dir + "/full.flac", dir + "/cut.flac", 0.9);
+  choreo::test::truncate_copy(dir + "/full.flac", dir + "/cut.flac", 0.9);
   CHECK_THAT(error_of(dir + "/cut.flac"), Catch::Contains("cut.flac: truncated"));
   DecodeOptions lenient;
   lenient.allow_truncated = true;
@@ -91,7 +86,7 @@ TEST_CASE("bad input: truncated FLAC is an error, or the decoded part when allow
   CHECK(a.duration() > 0.0);  // what libsndfile's FLAC reader recovers before the break
   CHECK(a.duration() < 9.9);
   // Cut early, libsndfile refuses to open it: still one line naming the file and the likely cause.
-  truncate_copy(dir + "/full.flac", dir + "/early.flac", 0.3);
+  choreo::test::truncate_copy(dir + "/full.flac", dir + "/early.flac", 0.3);
   const std::string early = error_of(dir + "/early.flac", lenient);
   INFO(early);
   CHECK((early.find("early.flac: truncated") != std::string::npos || early.find("early.flac: looks like FLAC") != std::string::npos ||
@@ -102,9 +97,9 @@ TEST_CASE("bad input: truncated FLAC is an error, or the decoded part when allow
 TEST_CASE("bad input: truncated MP3 (real data)") {
   const std::string mp3 = choreo::test::shared_path("choreonet/music/C/1.mp3");
   const std::string dir = choreo::test::make_temp_dir("mp3");
-  truncate_copy(mp3, dir + "/cut.mp3", 0.3);
+  choreo::test::truncate_copy(mp3, dir + "/cut.mp3", 0.3);
   CHECK_THAT(error_of(dir + "/cut.mp3"), Catch::Contains("cut.mp3: truncated"));
-  truncate_copy(mp3, dir + "/stub.mp3", 0.0005);  // a few hundred bytes: not even one frame of audio
+  choreo::test::truncate_copy(mp3, dir + "/stub.mp3", 0.0005);  // a few hundred bytes: not even one frame of audio
   CHECK_FALSE(error_of(dir + "/stub.mp3").empty());
   fs::remove_all(dir);
 }
