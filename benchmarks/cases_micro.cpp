@@ -27,6 +27,17 @@ namespace {
 using FwdFn = void (*)(real*, const real*, const real*, const real*, const kernels::ConvGeom&);
 using BwdFn = void (*)(real*, real*, real*, const real*, const real*, const real*, const kernels::ConvGeom&);
 
+// A fast kernel with its optional arguments (fused ReLU, overwriting dinp) off, as the references.
+template <auto F>
+void fwd_plain(real* out, const real* inp, const real* w, const real* b, const kernels::ConvGeom& g) {
+  F(out, inp, w, b, g, false);
+}
+template <auto F>
+void bwd_plain(real* dinp, real* dw, real* db, const real* dout, const real* inp, const real* w,
+               const kernels::ConvGeom& g) {
+  F(dinp, dw, db, dout, inp, w, g, false);
+}
+
 struct ConvKernels {
   FwdFn fwd, fwd_ref;
   BwdFn bwd, bwd_ref;
@@ -251,15 +262,15 @@ void register_geodesic() {
 struct RegisterMicro {
   RegisterMicro() {
     using namespace kernels;
-    const ConvKernels k2d{conv2d_forward, conv2d_forward_ref, conv2d_backward, conv2d_backward_ref};
+    const ConvKernels k2d{fwd_plain<conv2d_forward>, conv2d_forward_ref, bwd_plain<conv2d_backward>, conv2d_backward_ref};
     register_conv("conv2d", "x 48x32x192x96, w 32x32x3x3 pad 1", k2d, conv2d_geom(48, 32, 192, 96, 32, 3, 3, 1, 1),
                   conv2d_geom(3, 32, 192, 96, 32, 3, 3, 1, 1), 48.0 * 192 * 96 * 32 * 32 * 9);
     if (conv_direct_ok(conv2d_geom(48, 32, 192, 96, 32, 3, 3, 1, 1))) {  // the direct AVX-512 kernels on their own
-      const ConvKernels kd{conv_direct_forward, conv2d_forward_ref, conv_direct_backward, conv2d_backward_ref};
+      const ConvKernels kd{fwd_plain<conv_direct_forward>, conv2d_forward_ref, bwd_plain<conv_direct_backward>, conv2d_backward_ref};
       register_conv("conv2d_direct", "x 48x32x192x96, w 32x32x3x3 pad 1", kd,
                     conv2d_geom(48, 32, 192, 96, 32, 3, 3, 1, 1), conv2d_geom(3, 32, 192, 96, 32, 3, 3, 1, 1),
                     48.0 * 192 * 96 * 32 * 32 * 9);
-      const ConvKernels kd1{conv_direct_forward, conv1d_forward_ref, conv_direct_backward, conv1d_backward_ref};
+      const ConvKernels kd1{fwd_plain<conv_direct_forward>, conv1d_forward_ref, bwd_plain<conv_direct_backward>, conv1d_backward_ref};
       register_conv("conv1d_direct", "x 8x64x1000, w 64x64x5 pad 2", kd1, conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1),
                     conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1), 8.0 * 1000 * 64 * 64 * 5);
     }
@@ -269,7 +280,7 @@ struct RegisterMicro {
                   conv_transpose2d_geom(48, 32, 96, 48, 32, 2, 2, 2, 0),
                   conv_transpose2d_geom(3, 32, 96, 48, 32, 2, 2, 2, 0), 48.0 * 32 * 96 * 48 * 32 * 4);
     register_pool();
-    const ConvKernels k1d{conv1d_forward, conv1d_forward_ref, conv1d_backward, conv1d_backward_ref};
+    const ConvKernels k1d{fwd_plain<conv1d_forward>, conv1d_forward_ref, bwd_plain<conv1d_backward>, conv1d_backward_ref};
     register_conv("conv1d", "x 8x64x1000, w 64x64x5 pad 2", k1d, conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1),
                   conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1), 8.0 * 1000 * 64 * 64 * 5);
     register_gru();

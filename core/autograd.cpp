@@ -14,6 +14,7 @@ namespace {
 thread_local bool g_grad_enabled = true;
 std::atomic<long> g_live_nodes{0};
 std::atomic<std::uint64_t> g_walk_epoch{0};  // one fresh value per run_backward
+thread_local const TensorImpl* tl_walk_root = nullptr;  // the root of this thread's current walk
 
 struct CountedNode : Node {
   CountedNode() { g_live_nodes++; }
@@ -82,6 +83,20 @@ real* grad_of(const Tensor& t) {
   return const_cast<Tensor&>(t).grad();
 }
 
+GradSlot grad_slot(const Tensor& t) {
+  GradSlot s;
+  if (t.defined() && t.requires_grad()) s.data = const_cast<Tensor&>(t).grad_for_write(s.fresh);
+  return s;
+}
+
+bool pass_grad_through(TensorImpl& out, const Tensor& in) {
+  if (&out == tl_walk_root || !in.defined() || !in.requires_grad() || in.has_grad() ||
+      out.grad.size() != in.numel())
+    return false;
+  in.impl()->grad = std::move(out.grad);
+  return true;
+}
+
 // ---- backward -----------------------------------------------------------------------------------
 
 void run_backward(Tensor& root) {
@@ -97,6 +112,11 @@ void run_backward(Tensor& root) {
   // A tensor is visited iff its stamp equals this walk's epoch (a fresh number: no stale marks to
   // clear). Two threads may walk disjoint graphs at once; one graph is walked by one thread.
   const std::uint64_t epoch = ++g_walk_epoch;
+  struct RootScope {  // restores the outer root even if a rule throws
+    const TensorImpl* prev;
+    explicit RootScope(const TensorImpl* r) : prev(tl_walk_root) { tl_walk_root = r; }
+    ~RootScope() { tl_walk_root = prev; }
+  } root_scope(root.impl());
 
   // Iterative post-order DFS over tensors that have a grad_fn.
   if (root.impl()->grad_fn) {

@@ -126,6 +126,21 @@ Tensor& record(Tensor& out, const char* op, NodeInputs inputs, F&& backward) {
 // require a gradient (so the closure can skip the work).
 real* grad_of(const Tensor& t);
 
+// For rules that can write their result instead of adding it (most activations receive exactly one
+// gradient, so zero-filling a buffer only to add into it would be a wasted pass over memory): the
+// input's gradient buffer, and `fresh` when it was just created — uninitialised, so the rule must
+// write every element rather than add. data is nullptr when the input does not require a gradient.
+struct GradSlot {
+  real* data = nullptr;
+  bool fresh = false;
+};
+GradSlot grad_slot(const Tensor& t);
+
+// A rule whose input gradient *is* its output gradient (same number of elements, e.g. reshape) can
+// hand the buffer over instead of copying it: moves out.grad into `in` when `in` has no gradient yet
+// and `out` is not the walk's root (whose gradient the caller may still read). False: add instead.
+bool pass_grad_through(TensorImpl& out, const Tensor& in);
+
 // Walks the graph from `root` (whose grad is already seeded) in reverse topological order.
 void run_backward(Tensor& root);
 

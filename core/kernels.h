@@ -67,20 +67,25 @@ ConvGeom conv1d_geom(index_t N, index_t Ci, index_t L, index_t Co, index_t K, in
 
 // ---- conv2d: out [N, Co, Ho, Wo] = inp [N, Ci, H, W] ⋆ weight [Co, Ci, KH, KW] + bias [Co] ---------
 // im2col per sample, then one GEMM [Co, Ci·KH·KW] x [Ci·KH·KW, Ho·Wo]; parallel over samples.
-void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
+// relu = true: out = max(conv + bias, 0), fused into the kernel's stores where it can be (the direct
+// and polyphase paths), else one pass after — relu(conv2d_forward(...)) in one op.
+void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
+                    bool relu = false);
 // dinp [N, Ci, H, W], dweight [Co, Ci, KH, KW], dbias [Co] (each may be nullptr), dout [N, Co, Ho, Wo].
 // Recomputes the im2col columns from inp (cheaper than keeping Ci·KH·KW·Ho·Wo floats per sample).
+// overwrite_dinp: dinp holds no gradient yet (maybe not even zeros) — write it instead of adding.
 void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g);
+                     const ConvGeom& g, bool overwrite_dinp = false);
 void conv2d_forward_ref(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
 void conv2d_backward_ref(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
                          const real* weight, const ConvGeom& g);
 
 // ---- conv1d: out [N, Co, Lo] = inp [N, Ci, L] ⋆ weight [Co, Ci, K] + bias [Co] ----------------------
 // Same kernels as conv2d with H = KH = 1 (g from conv1d_geom).
-void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
+void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
+                    bool relu = false);
 void conv1d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g);
+                     const ConvGeom& g, bool overwrite_dinp = false);
 void conv1d_forward_ref(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
 void conv1d_backward_ref(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
                          const real* weight, const ConvGeom& g);

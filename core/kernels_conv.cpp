@@ -203,10 +203,14 @@ inline void group_range(index_t N, index_t G, index_t gi, index_t& begin, index_
 
 // ---- conv2d -----------------------------------------------------------------------------------------
 
-void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
-  // Stride-1 "same" convs with W >= 16 go to the direct AVX-512 kernels (kernels_direct.h).
-  if (conv_direct_ok(g)) return conv_direct_forward(out, inp, weight, bias, g);
-  if (conv_polyphase_ok(g)) return conv_polyphase_forward(out, inp, weight, bias, g);
+namespace {
+
+void relu_in_place(real* x, index_t n) {
+  detail::parallel_for(n > detail::kParallelMin, n, [&](index_t i) { x[i] = x[i] > 0 ? x[i] : real(0); });
+}
+
+// im2col + GEMM (and 1×1 as a plain GEMM): every geometry the direct kernels do not take.
+void conv2d_forward_gemm(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
   const Patch pt = conv_patch(g);
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W;
   const bool big = conv_macs(g) > kParallelMacs;
@@ -232,10 +236,9 @@ void conv2d_forward(real* out, const real* inp, const real* weight, const real* 
   });
 }
 
-void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g) {
-  if (conv_direct_ok(g)) return conv_direct_backward(dinp, dweight, dbias, dout, inp, weight, g);
-  if (conv_polyphase_ok(g)) return conv_polyphase_backward(dinp, dweight, dbias, dout, inp, weight, g);
+// Adds into dinp, dweight, dbias.
+void conv2d_backward_gemm(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
+                          const real* weight, const ConvGeom& g) {
   const Patch pt = conv_patch(g);
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W, WL = g.Co * CK;
   const bool ident = pt.identity();
@@ -279,14 +282,33 @@ void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, c
   if (dbias) bias_grad(dbias, dout, g.N, g.Co, P);
 }
 
+}  // namespace
+
+void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g, bool relu) {
+  // Stride-1 "same" convs with W >= 16 go to the direct AVX-512 kernels (kernels_direct.h).
+  if (conv_direct_ok(g)) return conv_direct_forward(out, inp, weight, bias, g, relu);
+  if (conv_polyphase_ok(g)) return conv_polyphase_forward(out, inp, weight, bias, g, relu);
+  conv2d_forward_gemm(out, inp, weight, bias, g);
+  if (relu) relu_in_place(out, g.N * g.Co * g.Ho * g.Wo);
+}
+
+void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
+                     const ConvGeom& g, bool overwrite_dinp) {
+  if (conv_direct_ok(g)) return conv_direct_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp);
+  if (conv_polyphase_ok(g))
+    return conv_polyphase_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp);
+  if (dinp && overwrite_dinp) std::memset(dinp, 0, sizeof(real) * static_cast<size_t>(g.N * g.Ci * g.H * g.W));
+  conv2d_backward_gemm(dinp, dweight, dbias, dout, inp, weight, g);
+}
+
 // ---- conv1d: the H = KH = 1 case of conv2d ------------------------------------------------------------
 
-void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
-  conv2d_forward(out, inp, weight, bias, g);
+void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g, bool relu) {
+  conv2d_forward(out, inp, weight, bias, g, relu);
 }
 void conv1d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g) {
-  conv2d_backward(dinp, dweight, dbias, dout, inp, weight, g);
+                     const ConvGeom& g, bool overwrite_dinp) {
+  conv2d_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp);
 }
 
 // ---- conv_transpose2d ------------------------------------------------------------------------------

@@ -83,14 +83,15 @@ void pad_samples(const float* x, index_t C, index_t W, index_t rows, int pw, ind
 
 // ---- forward tile: out[co0 .. co0+COB)[row][w0 .. w0+16·NV) -----------------------------------------
 // xr0: padded band at column w0, local row `lo` of the output band; wp: weights packed
-// [Ci, KH, KW, Co]. Taps are summed in (ci, kh, kw) order onto the bias (or onto out when accumulating).
+// [Ci, KH, KW, Co]. Taps are summed in (ci, kh, kw) order onto the bias (or onto out when accumulating);
+// relu applies max(·, 0) as the tile is stored (a fused ReLU costs no pass over memory of its own).
 // KHC/KWC: the kernel size when known at compile time (0: use KH/KW) — a fixed size lets GCC unroll
 // the taps and keep all COB·NV accumulators in registers across them (with runtime loops it spilled
 // part of the tile at every kernel row).
 template <int COB, int NV, int KHC, int KWC>
 inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH_, int KW_, const float* wp,
                      index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias,
-                     bool accumulate) {
+                     bool accumulate, bool relu) {
   __m512 acc[COB][NV];
   for (int c = 0; c < COB; ++c)
     for (int j = 0; j < NV; ++j) {
@@ -118,6 +119,9 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
         }
       }
     }
+  if (relu)  // max(NaN, 0) gives 0 here (the second operand), as relu()'s x > 0 ? x : 0 does
+    for (int c = 0; c < COB; ++c)
+      for (int j = 0; j < NV; ++j) acc[c][j] = _mm512_max_ps(acc[c][j], _mm512_setzero_ps());
   for (int c = 0; c < COB; ++c)
     for (int j = 0; j < NV; ++j) {
       float* o = out + c * oplane + 16 * j;
@@ -128,9 +132,10 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
 
 template <int COB, int KHC, int KWC>
 void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wp,
-                 index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias, bool acc) {
+                 index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias, bool acc,
+                 bool relu) {
 #define CHOREO_FWD_TILE(NVv) \
-  fwd_tile<COB, NVv, KHC, KWC>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc)
+  fwd_tile<COB, NVv, KHC, KWC>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc, relu)
   switch (nv) {
     case 1: return CHOREO_FWD_TILE(1);
     case 2: return CHOREO_FWD_TILE(2);
@@ -142,11 +147,12 @@ void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci,
 #undef CHOREO_FWD_TILE
 }
 
-// out [N, Co, H, W] (=|+=) conv(in [N, Ci, H, W], packed weights wp [Ci, KH, KW, Co]) + bias.
+// out [N, Co, H, W] (=|+=) conv(in [N, Ci, H, W], packed weights wp [Ci, KH, KW, Co]) + bias, then
+// max(·, 0) when relu.
 // One work item per (sample, band of kRowBand output rows); each owns its block of out.
 template <int KHC, int KWC>
 void direct_conv_k(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
-                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate) {
+                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu) {
   const index_t Wp = padded_pitch(W), nvt = (W + 15) / 16, nbands = (H + kRowBand - 1) / kRowBand;
   const index_t items = N * nbands, plane = H * W;
   const __mmask16 tail = tail_mask(W);
@@ -164,21 +170,21 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
         const index_t cob = nv >= 4 ? 4 : 8;
         index_t co0 = 0;
         for (; co0 + cob <= Co; co0 += cob) {
-          if (cob == 4) fwd_tile_nv<4, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
-          else fwd_tile_nv<8, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+          if (cob == 4) fwd_tile_nv<4, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate, relu);
+          else fwd_tile_nv<8, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate, relu);
         }
         for (; co0 < Co; ++co0)
-          fwd_tile_nv<1, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate);
+          fwd_tile_nv<1, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate, relu);
       }
   });
 }
 
 // The kernel sizes the models use get their own unrolled instance; others run the generic loops.
 void direct_conv(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
-                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate) {
+                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu) {
   const auto run = [&](auto kh, auto kw) {
     direct_conv_k<decltype(kh)::value, decltype(kw)::value>(out, in, wp, bias, N, Ci, Co, H, W, KH, KW, ph, pw,
-                                                            accumulate);
+                                                            accumulate, relu);
   };
   using I0 = std::integral_constant<int, 0>;
   using I1 = std::integral_constant<int, 1>;
@@ -345,7 +351,8 @@ bool conv_direct_ok(const ConvGeom& g) {
 #endif
 }
 
-void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
+void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
+                         bool relu) {
 #if CHOREO_HAVE_DIRECT
   const index_t KK = g.KH * g.KW;
   float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // [Ci, KH, KW, Co]
@@ -353,9 +360,9 @@ void conv_direct_forward(real* out, const real* inp, const real* weight, const r
     for (index_t ci = 0; ci < g.Ci; ++ci)
       for (index_t k = 0; k < KK; ++k) wp[(ci * KK + k) * g.Co + co] = weight[(co * g.Ci + ci) * KK + k];
   direct_conv(out, inp, wp, bias, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
-              g.pw, false);
+              g.pw, false, relu);
 #else
-  (void)out, (void)inp, (void)weight, (void)bias, (void)g;
+  (void)out, (void)inp, (void)weight, (void)bias, (void)g, (void)relu;
   throw std::logic_error("conv_direct_forward: not built (needs float and AVX-512)");
 #endif
 }
@@ -369,7 +376,7 @@ void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, co
   for (index_t co = 0; co < g.Co; ++co)
     for (index_t ci = 0; ci < g.Ci; ++ci)
       for (index_t k = 0; k < KK; ++k) wp[(co * KK + (KK - 1 - k)) * g.Ci + ci] = weight[(co * g.Ci + ci) * KK + k];
-  direct_conv(dinp, dout, wp, nullptr, g.N, g.Co, g.Ci, g.H, g.W, KH, KW, KH - 1 - g.ph, KW - 1 - g.pw, accumulate);
+  direct_conv(dinp, dout, wp, nullptr, g.N, g.Co, g.Ci, g.H, g.W, KH, KW, KH - 1 - g.ph, KW - 1 - g.pw, accumulate, false);
 #else
   (void)dinp, (void)dout, (void)weight, (void)g, (void)accumulate;
   throw std::logic_error("conv_direct_input_grad: not built (needs float and AVX-512)");
@@ -377,15 +384,15 @@ void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, co
 }
 
 void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                          const real* weight, const ConvGeom& g) {
+                          const real* weight, const ConvGeom& g, bool overwrite_dinp) {
 #if CHOREO_HAVE_DIRECT
-  if (dinp) conv_direct_input_grad(dinp, dout, weight, g, true);
+  if (dinp) conv_direct_input_grad(dinp, dout, weight, g, !overwrite_dinp);
   if (dweight)
     direct_dweight(dweight, dout, inp, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
                    g.pw);
   if (dbias) direct_dbias(dbias, dout, g.N, g.Co, g.H * g.W);
 #else
-  (void)dinp, (void)dweight, (void)dbias, (void)dout, (void)inp, (void)weight, (void)g;
+  (void)dinp, (void)dweight, (void)dbias, (void)dout, (void)inp, (void)weight, (void)g, (void)overwrite_dinp;
   throw std::logic_error("conv_direct_backward: not built (needs float and AVX-512)");
 #endif
 }

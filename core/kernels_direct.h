@@ -18,18 +18,21 @@ namespace choreo::kernels {
 // dilation 1, odd kernels with padding (K−1)/2 on both axes (so Ho = H, Wo = W), KW ≤ 7, W ≥ 16.
 bool conv_direct_ok(const ConvGeom& g);
 
-// Same contracts as conv2d_forward / conv2d_backward (backward ADDS into the buffers given).
-void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
+// Same contracts as conv2d_forward / conv2d_backward (backward ADDS into the buffers given, except
+// dinp when overwrite_dinp; relu fuses max(·, 0) into the forward's stores).
+void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
+                         bool relu = false);
 void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                          const real* weight, const ConvGeom& g);
+                          const real* weight, const ConvGeom& g, bool overwrite_dinp = false);
 // The input gradient alone; accumulate = false writes dinp instead of adding (for scratch buffers).
 void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, const ConvGeom& g, bool accumulate);
 
 // Strided 1-d convs (H = KH = 1, stride s ≥ 2, s·Wo ≥ W) as a stride-1 conv over the input's s
 // polyphase components (kernels_polyphase.cpp), when that conv suits the direct kernels (Wo ≥ 16).
 bool conv_polyphase_ok(const ConvGeom& g);
-void conv_polyphase_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
+void conv_polyphase_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
+                            bool relu = false);
 void conv_polyphase_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                             const real* weight, const ConvGeom& g);
+                             const real* weight, const ConvGeom& g, bool overwrite_dinp = false);
 
 }  // namespace choreo::kernels

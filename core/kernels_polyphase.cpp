@@ -67,8 +67,13 @@ void split_phases(real* ph, const real* x, const ConvGeom& g, const Polyphase& p
   }); // each (n, ci) writes its own phases
 }
 
-// The inverse scatter, ADDING into dx [N, Ci, L].
-void merge_phases_add(real* dx, const real* dph, const ConvGeom& g, const Polyphase& pp) {
+// The inverse scatter into dx [N, Ci, L]: adding, or writing every element when Overwrite.
+template <bool Overwrite>
+void merge_phases(real* dx, const real* dph, const ConvGeom& g, const Polyphase& pp) {
+  const auto put = [](real& d, real v) {
+    if (Overwrite) d = v;
+    else d += v;
+  };
   const index_t L = g.W, Lo = g.Wo, s = pp.s, full = L / s;
   detail::parallel_for(g.N * g.Ci * L > detail::kParallelMin, g.N * g.Ci, [&](index_t nc) {
     const real* src = dph + nc * s * Lo;
@@ -77,16 +82,16 @@ void merge_phases_add(real* dx, const real* dph, const ConvGeom& g, const Polyph
       const real* e = src;
       const real* o = src + Lo;
       for (index_t i = 0; i < full; ++i) {
-        d[2 * i] += e[i];
-        d[2 * i + 1] += o[i];
+        put(d[2 * i], e[i]);
+        put(d[2 * i + 1], o[i]);
       }
     } else {
       for (index_t r = 0; r < s; ++r)
-        for (index_t i = 0; i < full; ++i) d[s * i + r] += src[r * Lo + i];
+        for (index_t i = 0; i < full; ++i) put(d[s * i + r], src[r * Lo + i]);
     }
-    for (index_t r = 0; r < s; ++r)
-      for (index_t i = full; i < Lo && s * i + r < L; ++i) d[s * i + r] += src[r * Lo + i];
-  }); // each (n, ci) adds into its own row
+    for (index_t r = 0; r < s; ++r)  // s·Lo >= L (conv_polyphase_ok): this covers the rest of the row
+      for (index_t i = full; i < Lo && s * i + r < L; ++i) put(d[s * i + r], src[r * Lo + i]);
+  }); // each (n, ci) writes its own row
 }
 
 // Equivalent kernel tap (co, ci·s + r, q + Q) <-> original tap (co, ci, k = s·q + r + p), or −1 if no k.
@@ -117,18 +122,19 @@ bool conv_polyphase_ok(const ConvGeom& g) {
   return pp.K2 <= 7 && conv_direct_ok(pp.eq);
 }
 
-void conv_polyphase_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g) {
+void conv_polyphase_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
+                            bool relu) {
   const Polyphase pp = plan(g);
   const ConvGeom& e = pp.eq;
   real* ph = grow(tl_phases, e.N * e.Ci * e.W);        // [N, Ci·s, Lo]
   real* w2 = grow(tl_weights, e.Co * e.Ci * e.KW);     // [Co, Ci·s, K']
   split_phases(ph, inp, g, pp);
   pack_weights(w2, weight, g, pp);
-  conv_direct_forward(out, ph, w2, bias, e);
+  conv_direct_forward(out, ph, w2, bias, e, relu);
 }
 
 void conv_polyphase_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                             const real* weight, const ConvGeom& g) {
+                             const real* weight, const ConvGeom& g, bool overwrite_dinp) {
   const Polyphase pp = plan(g);
   const ConvGeom& e = pp.eq;
   const index_t nph = e.N * e.Ci * e.W, nw2 = e.Co * e.Ci * e.KW;
@@ -141,7 +147,10 @@ void conv_polyphase_backward(real* dinp, real* dweight, real* dbias, const real*
   if (dw2) std::memset(dw2, 0, sizeof(real) * static_cast<size_t>(nw2));
   if (dph) conv_direct_input_grad(dph, dout, w2, e, /*accumulate=*/false);  // dph is scratch: no zeroing
   conv_direct_backward(nullptr, dw2, dbias, dout, ph, w2, e);
-  if (dph) merge_phases_add(dinp, dph, g, pp);
+  if (dph) {
+    if (overwrite_dinp) merge_phases<true>(dinp, dph, g, pp);
+    else merge_phases<false>(dinp, dph, g, pp);
+  }
   if (dw2)
     for (index_t co = 0; co < g.Co; ++co)
       for (index_t ci = 0; ci < g.Ci; ++ci)

@@ -85,10 +85,19 @@ Tensor embedding(const Tensor& weight, IdSpan indices, const Shape& idx_shape);
 Tensor dropout(const Tensor& a, real p, Generator& gen, bool training);
 
 // ---- convolutions and pooling (ops_conv.cpp) ----------------------------------------------------
-struct Conv1dArgs { int stride = 1, padding = 0, dilation = 1; };
+// relu = true fuses a ReLU after the conv: the op is relu(conv(x) + bias) with no separate pass over
+// the activations (and its rule masks the gradient on the fly) — what nn::Sequential uses for its
+// Conv → ReLU pairs.
+struct Conv1dArgs {
+  int stride = 1, padding = 0, dilation = 1;
+  bool relu = false;
+};
 // x [N, Ci, L], weight [Co, Ci, K], bias [Co] or undefined -> [N, Co, Lout]
 Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv1dArgs args = {});
-struct Conv2dArgs { int stride = 1, padding = 0; };
+struct Conv2dArgs {
+  int stride = 1, padding = 0;
+  bool relu = false;  // conv2d only (conv_transpose2d rejects it)
+};
 // x [N, Ci, H, W], weight [Co, Ci, KH, KW], bias [Co] or undefined -> [N, Co, Hout, Wout]
 Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv2dArgs args = {});
 // x [N, Ci, H, W], weight [Ci, Co, KH, KW] (PyTorch's transposed layout), bias [Co]

@@ -1,11 +1,14 @@
 // conv1d, conv2d, conv_transpose2d and max_pool2d as autograd ops: shape checks, then the kernels of
-// core/kernels.h (kernels_conv.cpp) for both directions.
+// core/kernels.h (kernels_conv.cpp) for both directions. conv1d and conv2d may fuse a ReLU (args.relu).
 #include <stdexcept>
 #include <string>
+
+#include "core/alloc.h"
 
 #include "core/autograd.h"
 #include "core/kernels.h"
 #include "core/ops.h"
+#include "core/ops_util.h"
 
 namespace choreo {
 namespace {
@@ -30,6 +33,21 @@ void check_output(const char* op, const kernels::ConvGeom& g, const Tensor& x, c
                                 w.shape().str() + " with this stride/padding/dilation");
 }
 
+// The gradient at a fused ReLU's input: out.grad where the output is positive, else 0 (y > 0 iff
+// the pre-activation was, so the output itself is the mask). Written into a per-thread scratch
+// that only grows — out.grad stays as it was (it is the caller's seed when out is the root).
+const real* relu_masked_grad(const TensorImpl& o) {
+  thread_local Buffer tl_masked;
+  const index_t n = o.shape.numel();
+  if (tl_masked.size() < n) tl_masked = Buffer(n);
+  real* dz = tl_masked.data();
+  const real* go = o.grad.data();
+  const real* y = o.data.data();
+  // go · (0 or 1), exactly relu()'s rule (and branch-free, so it vectorises: the mask is random).
+  detail::parallel_for(n > detail::kParallelMin, n, [&](index_t i) { dz[i] = go[i] * (y[i] > 0 ? real(1) : real(0)); });
+  return dz;
+}
+
 }  // namespace
 
 Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv1dArgs a) {
@@ -44,10 +62,14 @@ Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv1dA
                            a.dilation);
   check_output("conv1d", g, x, weight);
   Tensor out = Tensor::empty({g.N, g.Co, g.Wo});
-  kernels::conv1d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g);
-  // Saves the input and weight (the columns are recomputed in backward rather than kept).
-  return record(out, "conv1d", edges(x, weight, bias), [x, weight, bias, g](TensorImpl& o) {
-    kernels::conv1d_backward(grad_of(x), grad_of(weight), grad_of(bias), o.grad.data(), x.data(), weight.data(), g);
+  kernels::conv1d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g, a.relu);
+  // Saves the input and weight (the columns are recomputed in backward rather than kept); a fused
+  // ReLU's mask is the output itself.
+  const bool relu = a.relu;
+  return record(out, relu ? "conv1d_relu" : "conv1d", edges(x, weight, bias), [x, weight, bias, g, relu](TensorImpl& o) {
+    const real* dout = relu ? relu_masked_grad(o) : o.grad.data();
+    const GradSlot dx = grad_slot(x);
+    kernels::conv1d_backward(dx.data, grad_of(weight), grad_of(bias), dout, x.data(), weight.data(), g, dx.fresh);
   });
 }
 
@@ -61,10 +83,14 @@ Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv2dA
                                                    weight.size(2), weight.size(3), a.stride, a.padding);
   check_output("conv2d", g, x, weight);
   Tensor out = Tensor::empty({g.N, g.Co, g.Ho, g.Wo});
-  kernels::conv2d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g);
-  // Saves the input and weight (the columns are recomputed in backward rather than kept).
-  return record(out, "conv2d", edges(x, weight, bias), [x, weight, bias, g](TensorImpl& o) {
-    kernels::conv2d_backward(grad_of(x), grad_of(weight), grad_of(bias), o.grad.data(), x.data(), weight.data(), g);
+  kernels::conv2d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g, a.relu);
+  // Saves the input and weight (the columns are recomputed in backward rather than kept); a fused
+  // ReLU's mask is the output itself.
+  const bool relu = a.relu;
+  return record(out, relu ? "conv2d_relu" : "conv2d", edges(x, weight, bias), [x, weight, bias, g, relu](TensorImpl& o) {
+    const real* dout = relu ? relu_masked_grad(o) : o.grad.data();
+    const GradSlot dx = grad_slot(x);
+    kernels::conv2d_backward(dx.data, grad_of(weight), grad_of(bias), dout, x.data(), weight.data(), g, dx.fresh);
   });
 }
 
@@ -74,6 +100,7 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bia
                                 weight.shape().str() + " (need [N, Ci, H, W] and [Ci, Co, KH, KW])");
   if (a.stride < 1 || a.padding < 0)
     throw std::invalid_argument("conv_transpose2d: need stride >= 1, padding >= 0");
+  if (a.relu) throw std::invalid_argument("conv_transpose2d: a fused relu is not supported (apply relu())");
   check_bias("conv_transpose2d", bias, weight.size(1), weight);
   const kernels::ConvGeom g =
       kernels::conv_transpose2d_geom(x.size(0), x.size(1), x.size(2), x.size(3), weight.size(1), weight.size(2),

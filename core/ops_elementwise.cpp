@@ -135,15 +135,17 @@ Tensor unary(const char* name, const Tensor& a, F f, D d) {
   });
   // Saves the input a; the output values are read from the node's own TensorImpl.
   return record(out, name, {a}, [a, d](TensorImpl& o) {
-    real* ga = grad_of(a);
-    if (!ga) return;
+    const GradSlot ga = grad_slot(a);
+    if (!ga.data) return;
     const real* go = o.grad.data();
     const real* y = o.data.data();
     const real* x = a.data();
     const index_t n = o.shape.numel();
-    detail::parallel_for(n > kParallelMin, n, [&](index_t i) {
-      ga[i] += go[i] * d(x[i], y[i]);
-    });
+    real* g = ga.data;
+    if (ga.fresh)  // the first gradient to arrive: write it (no zero-fill, no read)
+      detail::parallel_for(n > kParallelMin, n, [&](index_t i) { g[i] = go[i] * d(x[i], y[i]); });
+    else
+      detail::parallel_for(n > kParallelMin, n, [&](index_t i) { g[i] += go[i] * d(x[i], y[i]); });
   });
 }
 

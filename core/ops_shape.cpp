@@ -34,6 +34,7 @@ Tensor reshape(const Tensor& a, const Shape& s) {
   if (a.numel()) std::memcpy(out.data(), a.data(), static_cast<size_t>(a.numel()) * sizeof(real));
   // Saves nothing but the input handle: the gradient is the output gradient, reinterpreted.
   return record(out, "reshape", {a}, [a](TensorImpl& o) {
+    if (pass_grad_through(o, a)) return;  // the same numbers in the same order: hand the buffer over
     real* ga = grad_of(a);
     if (!ga) return;
     const real* go = o.grad.data();

@@ -126,6 +126,12 @@ real* Tensor::grad() {
   return impl_->grad.data();
 }
 
+real* Tensor::grad_for_write(bool& fresh) {
+  fresh = impl_->grad.size() != numel();
+  if (fresh) impl_->grad = Buffer(numel());
+  return impl_->grad.data();
+}
+
 Tensor Tensor::grad_tensor() const {
   Tensor g = zeros(shape());
   if (has_grad()) std::memcpy(g.data(), impl_->grad.data(), static_cast<size_t>(numel()) * sizeof(real));

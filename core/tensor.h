@@ -103,6 +103,9 @@ class Tensor {
   // Gradient access. grad() allocates a zero-filled buffer on first use.
   bool has_grad() const { return impl_->grad.size() > 0; }
   real* grad();
+  // The gradient buffer for a rule that can write instead of add: when it does not exist yet it is
+  // created *uninitialised* and `fresh` is set — the caller must then write every element.
+  real* grad_for_write(bool& fresh);
   const real* grad_or_null() const { return has_grad() ? impl_->grad.data() : nullptr; }
   Tensor grad_tensor() const;  // a copy of the gradient as a tensor (zeros if none)
   void zero_grad();            // zero-fills an existing gradient buffer (keeps the memory)

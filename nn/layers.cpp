@@ -58,13 +58,26 @@ void Conv1d::reset_parameters(Generator& gen) {
   init::kaiming_uniform_a_sqrt5(weight, gen);
   init_bias(bias, weight, gen);
 }
-Tensor Conv1d::forward(const Tensor& x) {
+namespace {
+Conv1dArgs conv_args(const Conv1dOptions& o, bool relu) {
   Conv1dArgs a;
-  a.stride = options.stride();
-  a.padding = options.padding();
-  a.dilation = options.dilation();
-  return conv1d(x, weight, bias, a);
+  a.stride = o.stride();
+  a.padding = o.padding();
+  a.dilation = o.dilation();
+  a.relu = relu;
+  return a;
 }
+Conv2dArgs conv_args(const Conv2dOptions& o, bool relu) {
+  Conv2dArgs a;
+  a.stride = o.stride();
+  a.padding = o.padding();
+  a.relu = relu;
+  return a;
+}
+}  // namespace
+
+Tensor Conv1d::forward(const Tensor& x) { return conv1d(x, weight, bias, conv_args(options, false)); }
+Tensor Conv1d::forward_relu(const Tensor& x) { return conv1d(x, weight, bias, conv_args(options, true)); }
 std::string Conv1d::describe() const {
   std::ostringstream os;
   os << "Conv1d(" << options.in_channels() << ", " << options.out_channels() << ", k=" << options.kernel_size()
@@ -91,12 +104,8 @@ void Conv2d::reset_parameters(Generator& gen) {
   init::kaiming_uniform_a_sqrt5(weight, gen);
   init_bias(bias, weight, gen);
 }
-Tensor Conv2d::forward(const Tensor& x) {
-  Conv2dArgs a;
-  a.stride = options.stride();
-  a.padding = options.padding();
-  return conv2d(x, weight, bias, a);
-}
+Tensor Conv2d::forward(const Tensor& x) { return conv2d(x, weight, bias, conv_args(options, false)); }
+Tensor Conv2d::forward_relu(const Tensor& x) { return conv2d(x, weight, bias, conv_args(options, true)); }
 std::string Conv2d::describe() const {
   std::ostringstream os;
   os << "Conv2d(" << options.in_channels() << ", " << options.out_channels() << ", k=" << options.kernel_size()
@@ -170,8 +179,25 @@ Sequential& Sequential::push_back(std::shared_ptr<Module> m) {
   return *this;
 }
 Tensor Sequential::forward(const Tensor& x) {
+  const auto& kids = named_children();
   Tensor h = x;
-  for (auto& [n, c] : named_children()) h = c->forward(h);
+  for (size_t i = 0; i < kids.size(); ++i) {
+    Module* m = kids[i].second.get();
+    const bool relu_next = i + 1 < kids.size() && dynamic_cast<ReLU*>(kids[i + 1].second.get()) != nullptr;
+    if (relu_next) {  // Conv → ReLU: the fused op, and skip the ReLU
+      if (auto* c1 = dynamic_cast<Conv1d*>(m)) {
+        h = c1->forward_relu(h);
+        ++i;
+        continue;
+      }
+      if (auto* c2 = dynamic_cast<Conv2d*>(m)) {
+        h = c2->forward_relu(h);
+        ++i;
+        continue;
+      }
+    }
+    h = m->forward(h);
+  }
   return h;
 }
 

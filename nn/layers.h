@@ -63,6 +63,7 @@ class Conv1d : public Module {
  public:
   Conv1d(Conv1dOptions o, Generator& gen);
   Tensor forward(const Tensor& x) override;
+  Tensor forward_relu(const Tensor& x);  // relu(forward(x)) as one fused op (core/ops.h)
   std::string describe() const override;
   void reset_parameters(Generator& gen);
   Conv1dOptions options;
@@ -82,6 +83,7 @@ class Conv2d : public Module {
  public:
   Conv2d(Conv2dOptions o, Generator& gen);
   Tensor forward(const Tensor& x) override;
+  Tensor forward_relu(const Tensor& x);  // relu(forward(x)) as one fused op (core/ops.h)
   std::string describe() const override;
   void reset_parameters(Generator& gen);
   Conv2dOptions options;
@@ -134,7 +136,9 @@ class ReLU : public Module {
   Tensor forward(const Tensor& x) override { return relu(x); }
 };
 
-// Children named "0", "1", … like torch.nn.Sequential; forward chains them.
+// Children named "0", "1", … like torch.nn.Sequential; forward chains them. A Conv1d or Conv2d
+// followed by a ReLU runs as the fused conv + ReLU op (same result, one pass less over the
+// activations each way); the children and their parameters stay as they are.
 class Sequential : public Module {
  public:
   Sequential() : Module("Sequential") {}

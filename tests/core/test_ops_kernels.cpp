@@ -1,6 +1,7 @@
 // Fast kernels (core/kernels.h) against their plain reference loops, at realistic sizes, float build.
 #include <catch2/catch.hpp>
 #include <cstring>
+#include <limits>
 
 #include "core/kernels.h"
 #include "core/kernels_direct.h"
@@ -89,24 +90,43 @@ TEST_CASE("kernels: linear and matmul forward/backward match the reference", "[k
 }
 
 namespace {
-using ConvFwd = void (*)(real*, const real*, const real*, const real*, const k::ConvGeom&);
-using ConvBwd = void (*)(real*, real*, real*, const real*, const real*, const real*, const k::ConvGeom&);
+using ConvFwd = void (*)(real*, const real*, const real*, const real*, const k::ConvGeom&, bool relu);
+using ConvBwd = void (*)(real*, real*, real*, const real*, const real*, const real*, const k::ConvGeom&,
+                         bool overwrite_dinp);
+using RefFwd = void (*)(real*, const real*, const real*, const real*, const k::ConvGeom&);
+using RefBwd = void (*)(real*, real*, real*, const real*, const real*, const real*, const k::ConvGeom&);
 
 // A conv kernel pair against the reference pair on random data; backward must ADD into prefilled
-// gradient buffers.
-void check_conv(const k::ConvGeom& g, ConvFwd fwd, ConvFwd fwd_ref, ConvBwd bwd, ConvBwd bwd_ref) {
+// gradient buffers. Then the two options: the fused ReLU must equal relu(reference), and
+// overwrite_dinp must write dinp whatever it held (here NaN) as the reference adds into zeros.
+void check_conv(const k::ConvGeom& g, ConvFwd fwd, RefFwd fwd_ref, ConvBwd bwd, RefBwd bwd_ref) {
   const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Co * g.Ci * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
   Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
   Vec y0 = zeros(ny), y1 = zeros(ny);
-  fwd(y0.data(), x.data(), w.data(), b.data(), g);
+  fwd(y0.data(), x.data(), w.data(), b.data(), g, false);
   fwd_ref(y1.data(), x.data(), w.data(), b.data(), g);
   CHECK(rel_err(y0, y1) < kTol);
   Vec dx0 = prefilled(nx), dw0 = prefilled(nw), db0 = prefilled(g.Co), dx1 = dx0, dw1 = dw0, db1 = db0;
-  bwd(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g);
+  bwd(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g, false);
   bwd_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
   CHECK(rel_err(dx0, dx1) < kTol);
   CHECK(rel_err(dw0, dw1) < kTol);
   CHECK(rel_err(db0, db1) < kTol);
+
+  Vec yr = Vec(static_cast<size_t>(ny), real(-7));
+  fwd(yr.data(), x.data(), w.data(), b.data(), g, true);
+  index_t negatives = 0;
+  for (real& v : y1) {
+    negatives += v < 0;
+    v = v > 0 ? v : real(0);
+  }
+  REQUIRE(negatives > 0);  // the check means something
+  CHECK(rel_err(yr, y1) < kTol);
+
+  Vec dxo = Vec(static_cast<size_t>(nx), std::numeric_limits<real>::quiet_NaN()), dxz = zeros(nx);
+  bwd(dxo.data(), nullptr, nullptr, dy.data(), x.data(), w.data(), g, true);
+  bwd_ref(dxz.data(), nullptr, nullptr, dy.data(), x.data(), w.data(), g);
+  CHECK(rel_err(dxo, dxz) < kTol);
 }
 void check_conv2d(const k::ConvGeom& g, bool one_d) {
   if (one_d) check_conv(g, k::conv1d_forward, k::conv1d_forward_ref, k::conv1d_backward, k::conv1d_backward_ref);

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "core/autograd.h"
@@ -108,6 +109,77 @@ TEST_CASE("ops: gradients accumulate across two backward passes", "[ops][autogra
   sum(square(x)).backward();
   sum(square(x)).backward();
   for (index_t i = 0; i < 5; ++i) CHECK(x.grad()[i] == Approx(4 * x.data()[i]));
+}
+
+TEST_CASE("ops: a tensor feeding several rules gets the sum, whichever rule writes its gradient first", "[ops][autograd]") {
+  // The first rule to reach a gradient buffer writes it (grad_slot's `fresh`) and later ones add;
+  // reshape hands its buffer over when it can. Every order of arrival must give the same sum.
+  Tensor x = randn_t({2, 3, 20}, gen(), 1, true), w = randn_t({4, 3, 3}, gen(), 1, true);
+  Conv1dArgs a;
+  a.padding = 1;
+  Tensor u = Tensor::from({2, 3, 20}, randn_vec(120, gen()));
+  // y = <u, relu(x)> + sum(exp(x)) + sum(conv1d(x, w)) + <u, reshape(x)>
+  Tensor y = add(add(sum(mul(relu(x), u)), sum(exp(x))),
+                 add(sum(conv1d(x, w, Tensor(), a)), sum(mul(reshape(reshape(x, {6, 20}), {2, 3, 20}), u))));
+  y.backward();
+  std::vector<real> wsum(3 * 3, 0);  // d sum(conv1d)/dx[n, ci, l] = sum over co and the taps that reach l
+  for (index_t co = 0; co < 4; ++co)
+    for (index_t k = 0; k < 9; ++k) wsum[static_cast<size_t>(k)] += w.data()[co * 9 + k];
+  for (index_t n = 0; n < 2; ++n)
+    for (index_t ci = 0; ci < 3; ++ci)
+      for (index_t l = 0; l < 20; ++l) {
+        const index_t i = (n * 3 + ci) * 20 + l;
+        const real xv = x.data()[i], uv = u.data()[i];
+        double want = (xv > 0 ? uv : 0) + std::exp(xv) + uv;
+        for (index_t k = 0; k < 3; ++k) {
+          const index_t o = l + 1 - k;  // output position fed by x[l] through tap k
+          if (o >= 0 && o < 20) want += wsum[static_cast<size_t>(ci * 3 + k)];
+        }
+        INFO("x[" << n << ", " << ci << ", " << l << "]");
+        CHECK(x.grad()[i] == Approx(want).epsilon(1e-5));
+      }
+}
+
+TEST_CASE("ops: reshape at the root keeps the root's gradient (nothing is handed over)", "[ops][autograd]") {
+  Tensor x = randn_t({2, 3}, gen(), 1, true);
+  Tensor r = reshape(x, {6});
+  Tensor seed = Tensor::from({6}, {1, 2, 3, 4, 5, 6});
+  r.backward(seed);
+  for (index_t i = 0; i < 6; ++i) {
+    CHECK(x.grad()[i] == seed.data()[i]);
+    CHECK(r.grad()[i] == seed.data()[i]);
+  }
+}
+
+TEST_CASE("ops: conv with a fused relu equals relu(conv) in value and every gradient", "[ops][autograd]") {
+  // Direct kernels (stride 1), the polyphase split (stride 2) and im2col (dilation 2, 2-d stride 2).
+  struct Case { Shape x, w; int stride, pad, dil; };
+  for (const Case c : {Case{{3, 8, 40}, {6, 8, 5}, 1, 2, 1}, Case{{3, 8, 41}, {6, 8, 5}, 2, 2, 1},
+                       Case{{3, 8, 40}, {6, 8, 3}, 1, 2, 2}, Case{{2, 4, 20, 18}, {5, 4, 3, 3}, 1, 1, 1},
+                       Case{{2, 4, 20, 18}, {5, 4, 3, 3}, 2, 1, 1}}) {
+    INFO("x " << c.x.str() << " w " << c.w.str() << " stride " << c.stride << " dilation " << c.dil);
+    const bool one_d = c.x.ndim == 3;
+    Tensor x = randn_t(c.x, gen(), 1, true), w = randn_t(c.w, gen(), 0.3f, true), b = randn_t({c.w[0]}, gen(), 1, true);
+    const auto conv = [&](bool fused) {
+      if (one_d) return conv1d(x, w, b, Conv1dArgs{c.stride, c.pad, c.dil, fused});
+      return conv2d(x, w, b, Conv2dArgs{c.stride, c.pad, fused});
+    };
+    std::vector<std::vector<real>> got[2];
+    std::vector<real> values[2];
+    for (int fused = 0; fused < 2; ++fused) {
+      for (Tensor* t : {&x, &w, &b}) t->zero_grad();
+      Tensor y = fused ? conv(true) : relu(conv(false));
+      values[fused] = y.to_vector();
+      Tensor u = Tensor::from(y.shape(), randn_vec(y.numel(), *std::make_unique<Generator>(5)));
+      sum(mul(y, u)).backward();
+      for (Tensor* t : {&x, &w, &b}) got[fused].push_back(t->grad_tensor().to_vector());
+    }
+    index_t zeros = 0;
+    for (real v : values[1]) zeros += v == 0;
+    REQUIRE(zeros > 0);  // some outputs were clipped, so the mask matters
+    CHECK(values[1] == values[0]);  // bit for bit: the same sums, clipped in a register or afterwards
+    for (int k = 0; k < 3; ++k) CHECK(rel_err(got[1][static_cast<size_t>(k)], got[0][static_cast<size_t>(k)]) < 1e-6);
+  }
 }
 
 TEST_CASE("ops: softmax rows sum to one and cross_entropy is -log p of the target", "[ops]") {

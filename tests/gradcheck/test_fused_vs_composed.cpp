@@ -1,4 +1,4 @@
-// Every fused kernel (conv1d, conv2d, conv_transpose2d, GRU) against the same computation composed
+// Every fused kernel (conv1d, conv2d — also with their fused ReLU — conv_transpose2d, GRU) against the same computation composed
 // from primitive ops (pad, slice, reshape, transpose, linear, add, sigmoid, tanh, mul, concat):
 // values and the gradients of every input must agree (double-precision build).
 #include <cmath>
@@ -111,30 +111,34 @@ using V = const std::vector<Tensor>&;
 
 TEST_CASE("fused vs composed conv2d", "[fused]") {
   for (int stride : {1, 2})
-    for (int padding : {0, 1}) {
-      auto fused = [=](V x) { return conv2d(x[0], x[1], x[2], {stride, padding}); };
-      auto composed = [=](V x) {
-        return conv_composed(x[0], [&](index_t kh, index_t kw) { return conv_tap(x[1], kh, kw); }, x[2], 3, 2, stride,
-                             stride, padding, padding, 1, 1);
-      };
-      compare("conv2d s" + std::to_string(stride) + " p" + std::to_string(padding), fused, composed,
-              {randn({2, 3, 7, 6}, gen()), randn({4, 3, 3, 2}, gen()), randn({4}, gen())});
-    }
+    for (int padding : {0, 1})
+      for (bool with_relu : {false, true}) {  // with_relu: the fused ReLU against relu(composed)
+        auto fused = [=](V x) { return conv2d(x[0], x[1], x[2], {stride, padding, with_relu}); };
+        auto composed = [=](V x) {
+          Tensor y = conv_composed(x[0], [&](index_t kh, index_t kw) { return conv_tap(x[1], kh, kw); }, x[2], 3, 2,
+                                   stride, stride, padding, padding, 1, 1);
+          return with_relu ? relu(y) : y;
+        };
+        compare("conv2d s" + std::to_string(stride) + " p" + std::to_string(padding) + (with_relu ? " relu" : ""),
+                fused, composed, {randn({2, 3, 7, 6}, gen()), randn({4, 3, 3, 2}, gen()), randn({4}, gen())});
+      }
 }
 
 TEST_CASE("fused vs composed conv1d", "[fused]") {
   struct Case { int stride, padding, dilation; };
-  for (Case c : {Case{1, 0, 1}, Case{2, 1, 1}, Case{1, 2, 2}, Case{3, 2, 2}}) {
-    auto fused = [=](V x) { return conv1d(x[0], x[1], x[2], {c.stride, c.padding, c.dilation}); };
+  for (Case c : {Case{1, 0, 1}, Case{2, 1, 1}, Case{1, 2, 2}, Case{3, 2, 2}})
+  for (bool with_relu : {false, true}) {  // with_relu: the fused ReLU against relu(composed)
+    auto fused = [=](V x) { return conv1d(x[0], x[1], x[2], {c.stride, c.padding, c.dilation, with_relu}); };
     auto composed = [=](V x) {
       const index_t N = x[0].size(0), Ci = x[0].size(1), L = x[0].size(2), Co = x[1].size(0), K = x[1].size(2);
       Tensor x4 = reshape(x[0], Shape{N, Ci, 1, L});
       auto tap = [&](index_t, index_t k) { return reshape(slice(x[1], 2, k, k + 1), Shape{Co, Ci}); };
       Tensor y = conv_composed(x4, tap, x[2], 1, K, 1, c.stride, 0, c.padding, 1, c.dilation);
-      return reshape(y, Shape{N, Co, y.size(3)});
+      y = reshape(y, Shape{N, Co, y.size(3)});
+      return with_relu ? relu(y) : y;
     };
     compare("conv1d s" + std::to_string(c.stride) + " p" + std::to_string(c.padding) + " d" +
-                std::to_string(c.dilation),
+                std::to_string(c.dilation) + (with_relu ? " relu" : ""),
             fused, composed, {randn({2, 3, 11}, gen()), randn({4, 3, 3}, gen()), randn({4}, gen())});
   }
 }

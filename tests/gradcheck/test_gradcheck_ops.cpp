@@ -168,6 +168,18 @@ TEST_CASE("gradcheck conv2d 1x1", "[gradcheck]") {
   gradcheck("conv2d 1x1", [](V x) { return conv2d(x[0], x[1], x[2]); },
             {randn({2, 3, 3, 4}, gen()), randn({2, 3, 1, 1}, gen()), randn({2}, gen())});
 }
+TEST_CASE("gradcheck conv1d with fused relu", "[gradcheck]") {
+  Conv1dArgs a;
+  a.stride = 2, a.padding = 1, a.relu = true;
+  gradcheck("conv1d s2 p1 relu", [a](V x) { return conv1d(x[0], x[1], x[2], a); },
+            {randn({2, 3, 10}, gen()), randn({4, 3, 4}, gen()), randn({4}, gen())});
+}
+TEST_CASE("gradcheck conv2d with fused relu", "[gradcheck]") {
+  Conv2dArgs a;
+  a.padding = 1, a.relu = true;
+  gradcheck("conv2d p1 relu", [a](V x) { return conv2d(x[0], x[1], x[2], a); },
+            {randn({2, 2, 5, 4}, gen()), randn({3, 2, 3, 3}, gen()), randn({3}, gen())});
+}
 TEST_CASE("gradcheck conv_transpose2d kernel 2 stride 2", "[gradcheck]") {
   gradcheck("conv_transpose2d k2 s2", [](V x) { return conv_transpose2d(x[0], x[1], x[2], {2, 0}); },
             {randn({2, 3, 3, 2}, gen()), randn({3, 2, 2, 2}, gen()), randn({2}, gen())});
