@@ -27,15 +27,16 @@ namespace {
 using FwdFn = void (*)(real*, const real*, const real*, const real*, const kernels::ConvGeom&);
 using BwdFn = void (*)(real*, real*, real*, const real*, const real*, const real*, const kernels::ConvGeom&);
 
-// A fast kernel with its optional arguments (fused ReLU, overwriting dinp) off, as the references.
+// A fast kernel with its optional arguments (fused ReLU, overwriting dinp, saved / pre-padded
+// input) off, as the references.
 template <auto F>
 void fwd_plain(real* out, const real* inp, const real* w, const real* b, const kernels::ConvGeom& g) {
-  F(out, inp, w, b, g, false);
+  F(out, inp, w, b, g, false, nullptr);
 }
 template <auto F>
 void bwd_plain(real* dinp, real* dw, real* db, const real* dout, const real* inp, const real* w,
                const kernels::ConvGeom& g) {
-  F(dinp, dw, db, dout, inp, w, g, false);
+  F(dinp, dw, db, dout, inp, w, g, false, nullptr);
 }
 
 struct ConvKernels {

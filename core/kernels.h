@@ -69,13 +69,17 @@ ConvGeom conv1d_geom(index_t N, index_t Ci, index_t L, index_t Co, index_t K, in
 // im2col per sample, then one GEMM [Co, Ci·KH·KW] x [Ci·KH·KW, Ho·Wo]; parallel over samples.
 // relu = true: out = max(conv + bias, 0), fused into the kernel's stores where it can be (the direct
 // and polyphase paths), else one pass after — relu(conv2d_forward(...)) in one op.
+// saved (may be nullptr): conv2d_saved_size(g) floats (0 for most geometries) the forward fills with
+// what the backward would otherwise recompute from inp — a strided 1-d conv's padded phases.
+index_t conv2d_saved_size(const ConvGeom& g);
 void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
-                    bool relu = false);
+                    bool relu = false, real* saved = nullptr);
 // dinp [N, Ci, H, W], dweight [Co, Ci, KH, KW], dbias [Co] (each may be nullptr), dout [N, Co, Ho, Wo].
 // Recomputes the im2col columns from inp (cheaper than keeping Ci·KH·KW·Ho·Wo floats per sample).
 // overwrite_dinp: dinp holds no gradient yet (maybe not even zeros) — write it instead of adding.
+// saved: what the forward saved for this very input, or nullptr.
 void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g, bool overwrite_dinp = false);
+                     const ConvGeom& g, bool overwrite_dinp = false, const real* saved = nullptr);
 void conv2d_forward_ref(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
 void conv2d_backward_ref(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
                          const real* weight, const ConvGeom& g);
@@ -83,9 +87,9 @@ void conv2d_backward_ref(real* dinp, real* dweight, real* dbias, const real* dou
 // ---- conv1d: out [N, Co, Lo] = inp [N, Ci, L] ⋆ weight [Co, Ci, K] + bias [Co] ----------------------
 // Same kernels as conv2d with H = KH = 1 (g from conv1d_geom).
 void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
-                    bool relu = false);
+                    bool relu = false, real* saved = nullptr);
 void conv1d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g, bool overwrite_dinp = false);
+                     const ConvGeom& g, bool overwrite_dinp = false, const real* saved = nullptr);
 void conv1d_forward_ref(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g);
 void conv1d_backward_ref(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
                          const real* weight, const ConvGeom& g);

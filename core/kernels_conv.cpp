@@ -284,31 +284,37 @@ void conv2d_backward_gemm(real* dinp, real* dweight, real* dbias, const real* do
 
 }  // namespace
 
-void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g, bool relu) {
+index_t conv2d_saved_size(const ConvGeom& g) {
+  return !conv_direct_ok(g) && conv_polyphase_ok(g) ? conv_polyphase_saved_size(g) : 0;
+}
+
+void conv2d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g, bool relu,
+                    real* saved) {
   // Stride-1 "same" convs with W >= 16 go to the direct AVX-512 kernels (kernels_direct.h).
   if (conv_direct_ok(g)) return conv_direct_forward(out, inp, weight, bias, g, relu);
-  if (conv_polyphase_ok(g)) return conv_polyphase_forward(out, inp, weight, bias, g, relu);
+  if (conv_polyphase_ok(g)) return conv_polyphase_forward(out, inp, weight, bias, g, relu, saved);
   conv2d_forward_gemm(out, inp, weight, bias, g);
   if (relu) relu_in_place(out, g.N * g.Co * g.Ho * g.Wo);
 }
 
 void conv2d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g, bool overwrite_dinp) {
+                     const ConvGeom& g, bool overwrite_dinp, const real* saved) {
   if (conv_direct_ok(g)) return conv_direct_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp);
   if (conv_polyphase_ok(g))
-    return conv_polyphase_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp);
+    return conv_polyphase_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp, saved);
   if (dinp && overwrite_dinp) std::memset(dinp, 0, sizeof(real) * static_cast<size_t>(g.N * g.Ci * g.H * g.W));
   conv2d_backward_gemm(dinp, dweight, dbias, dout, inp, weight, g);
 }
 
 // ---- conv1d: the H = KH = 1 case of conv2d ------------------------------------------------------------
 
-void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g, bool relu) {
-  conv2d_forward(out, inp, weight, bias, g, relu);
+void conv1d_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g, bool relu,
+                    real* saved) {
+  conv2d_forward(out, inp, weight, bias, g, relu, saved);
 }
 void conv1d_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp, const real* weight,
-                     const ConvGeom& g, bool overwrite_dinp) {
-  conv2d_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp);
+                     const ConvGeom& g, bool overwrite_dinp, const real* saved) {
+  conv2d_backward(dinp, dweight, dbias, dout, inp, weight, g, overwrite_dinp, saved);
 }
 
 // ---- conv_transpose2d ------------------------------------------------------------------------------

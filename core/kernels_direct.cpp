@@ -148,19 +148,25 @@ void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci,
 }
 
 // out [N, Co, H, W] (=|+=) conv(in [N, Ci, H, W], packed weights wp [Ci, KH, KW, Co]) + bias, then
-// max(·, 0) when relu.
+// max(·, 0) when relu. in_padded (1-d only, else nullptr): the input already padded by the caller,
+// [N, Ci, Wp] as pad_band lays out one sample — then no copy is made here.
 // One work item per (sample, band of kRowBand output rows); each owns its block of out.
 template <int KHC, int KWC>
 void direct_conv_k(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
-                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu) {
+                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu,
+                 const float* in_padded) {
   const index_t Wp = padded_pitch(W), nvt = (W + 15) / 16, nbands = (H + kRowBand - 1) / kRowBand;
   const index_t items = N * nbands, plane = H * W;
   const __mmask16 tail = tail_mask(W);
   detail::parallel_for(items > 1, items, [&](index_t item) {
     const index_t n = item / nbands, oh0 = (item % nbands) * kRowBand, oh1 = std::min(H, oh0 + kRowBand);
     const index_t rows = oh1 - oh0 + KH - 1;
-    float* xp = grow(tl_pad, Ci * rows * Wp);
-    pad_band(in + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
+    const float* xp = in_padded ? in_padded + n * Ci * Wp : nullptr;  // rows = 1 then
+    if (!xp) {
+      float* pad = grow(tl_pad, Ci * rows * Wp);
+      pad_band(in + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, pad);
+      xp = pad;
+    }
     for (index_t oh = oh0; oh < oh1; ++oh)
       for (index_t v0 = 0; v0 < nvt; v0 += kMaxNV) {
         const int nv = static_cast<int>(std::min<index_t>(kMaxNV, nvt - v0));
@@ -181,10 +187,11 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
 
 // The kernel sizes the models use get their own unrolled instance; others run the generic loops.
 void direct_conv(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
-                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu) {
+                 index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu,
+                 const float* in_padded = nullptr) {
   const auto run = [&](auto kh, auto kw) {
     direct_conv_k<decltype(kh)::value, decltype(kw)::value>(out, in, wp, bias, N, Ci, Co, H, W, KH, KW, ph, pw,
-                                                            accumulate, relu);
+                                                            accumulate, relu, in_padded);
   };
   using I0 = std::integral_constant<int, 0>;
   using I1 = std::integral_constant<int, 1>;
@@ -202,17 +209,22 @@ void direct_conv(float* out, const float* in, const float* wp, const float* bias
 // vector of a row zero-filled), so a register tile reads its COB dout vectors from one contiguous,
 // L1-resident run. Read in place they are H·W floats apart — a multiple of 4 KiB at the U-Net's
 // sizes — and the 8 streams fought over the same L1 sets: the kernel ran at half the speed.
-// (Channel c, row r of the band starts at d0 + c·cstride + r·rstride.)
+// (Channel c, row r of the band starts at d0 + c·cstride + r·rstride.) The same read also sums the
+// bias gradient: bacc [COB, 16] per-lane sums, added to in (row, vector) order.
 template <int COB>
 void dw_pack(float* dpk, const float* d0, index_t cstride, index_t rstride, index_t nrows, index_t nvt,
-             __mmask16 tail) {
+             __mmask16 tail, float* bacc) {
+  __m512 bsum[COB];
+  for (int c = 0; c < COB; ++c) bsum[c] = _mm512_loadu_ps(bacc + 16 * c);
   for (index_t r = 0; r < nrows; ++r)
     for (index_t j = 0; j < nvt; ++j)
       for (int c = 0; c < COB; ++c) {
         const float* src = d0 + c * cstride + r * rstride + 16 * j;
-        _mm512_store_ps(dpk + ((r * nvt + j) * COB + c) * 16,
-                        j == nvt - 1 ? _mm512_maskz_loadu_ps(tail, src) : _mm512_loadu_ps(src));
+        const __m512 v = j == nvt - 1 ? _mm512_maskz_loadu_ps(tail, src) : _mm512_loadu_ps(src);
+        _mm512_store_ps(dpk + ((r * nvt + j) * COB + c) * 16, v);
+        bsum[c] = _mm512_add_ps(bsum[c], v);
       }
+  for (int c = 0; c < COB; ++c) _mm512_storeu_ps(bacc + 16 * c, bsum[c]);
 }
 
 // acc (per-lane partial sums, layout [Co, Ci, KH, KW, 16]) for COB channels, one (ci, kh) input row:
@@ -220,13 +232,13 @@ void dw_pack(float* dpk, const float* d0, index_t cstride, index_t rstride, inde
 // loaded into registers once (keep_in_register): folded into the FMAs, each dout vector would be
 // loaded KW times and the tile would be load-bound.
 template <int COB, int KW>
-inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t Wp, const float* dpk, index_t nrows,
+inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t xrs, const float* dpk, index_t nrows,
                     index_t nvt) {
   __m512 a[COB][KW];
   for (int c = 0; c < COB; ++c)
     for (int k = 0; k < KW; ++k) a[c][k] = _mm512_setzero_ps();
   for (index_t r = 0; r < nrows; ++r) {
-    const float* xr = xr0 + r * Wp;
+    const float* xr = xr0 + r * xrs;
     for (index_t j = 0; j < nvt; ++j) {
       __m512 xv[KW];
       for (int k = 0; k < KW; ++k) {
@@ -250,18 +262,19 @@ inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t Wp, 
 
 // One band of nrows output rows: for each block of COB output channels (its packed dout stays in L1),
 // every (ci, kh) row of the padded input band streams past the same register tile.
-// dout channel co, band row r: d0 + co·dc + r·dr.
+// Padded input channel ci, row r: xp + ci·xcs + r·xrs; dout channel co, band row r: d0 + co·dc + r·dr.
+// acc [Co·Ci·KH·KW + Co, 16]: the weight taps' per-lane sums, then the bias's.
 template <int KW>
-void dw_band(float* acc, index_t Ci, index_t KH, index_t Co, const float* xp, index_t rows, index_t Wp,
+void dw_band(float* acc, index_t Ci, index_t KH, index_t Co, const float* xp, index_t xcs, index_t xrs,
              const float* d0, index_t dc, index_t dr, index_t W, index_t nrows, __mmask16 tail, float* dpk) {
   constexpr int COB = KW == 1 ? 16 : KW == 3 ? 8 : KW == 5 ? 4 : 3;
   const index_t cstride = Ci * KH * KW * 16, nvt = (W + 15) / 16;
   auto channels = [&](auto cob, index_t co0) {
     constexpr int B = decltype(cob)::value;
-    dw_pack<B>(dpk, d0 + co0 * dc, dc, dr, nrows, nvt, tail);
+    dw_pack<B>(dpk, d0 + co0 * dc, dc, dr, nrows, nvt, tail, acc + (Co * cstride / 16 + co0) * 16);
     for (index_t ci = 0; ci < Ci; ++ci)
       for (index_t kh = 0; kh < KH; ++kh)
-        dw_pass<B, KW>(acc + co0 * cstride + (ci * KH + kh) * KW * 16, cstride, xp + (ci * rows + kh) * Wp, Wp, dpk,
+        dw_pass<B, KW>(acc + co0 * cstride + (ci * KH + kh) * KW * 16, cstride, xp + ci * xcs + kh * xrs, xrs, dpk,
                        nrows, nvt);
   };
   index_t co0 = 0;
@@ -269,11 +282,14 @@ void dw_band(float* acc, index_t Ci, index_t KH, index_t Co, const float* xp, in
   for (; co0 < Co; ++co0) channels(std::integral_constant<int, 1>{}, co0);
 }
 
-// dweight [Co, Ci, KH, KW] += Σ_n dout[n] ⋆ x[n]: per batch group one per-lane accumulator, reduced to
-// a group partial; partials added in group order.
-void direct_dweight(float* dweight, const float* dout, const float* x, index_t N, index_t Ci, index_t Co, index_t H,
-                    index_t W, int KH, int KW, int ph, int pw) {
-  const index_t WL = Co * Ci * KH * KW, G = std::min(N, kGroups), Wp = padded_pitch(W), nvt = (W + 15) / 16;
+// dweight [Co, Ci, KH, KW] += Σ_n dout[n] ⋆ x[n], and dbias [Co] (may be nullptr) += Σ_n Σ_p dout[n]
+// (summed as dout is packed): per batch group one per-lane accumulator, reduced to a group partial;
+// partials added in group order. x_padded (1-d only, else nullptr): x already padded as [N, Ci, Wp]
+// (see direct_conv_k), read in place.
+void direct_dweight(float* dweight, float* dbias, const float* dout, const float* x, index_t N, index_t Ci, index_t Co,
+                    index_t H, index_t W, int KH, int KW, int ph, int pw, const float* x_padded = nullptr) {
+  const index_t WK = Co * Ci * KH * KW, WL = WK + Co;  // weight taps, then the bias
+  const index_t G = std::min(N, kGroups), Wp = padded_pitch(W), nvt = (W + 15) / 16;
   constexpr index_t kMaxCOB = 16;
   const index_t plane = H * W;
   const __mmask16 tail = tail_mask(W);
@@ -282,13 +298,15 @@ void direct_dweight(float* dweight, const float* dout, const float* x, index_t N
     float* acc = grow(tl_acc, WL * 16);
     std::memset(acc, 0, sizeof(float) * static_cast<size_t>(WL * 16));
     const index_t n0 = gi * N / G, n1 = (gi + 1) * N / G;
-    const auto band = [&](const float* xp, index_t rows, const float* d0, index_t dc, index_t dr, index_t nrows) {
+    // xcs, xrs: channel and row strides of the padded input xp.
+    const auto band = [&](const float* xp, index_t xcs, index_t xrs, const float* d0, index_t dc, index_t dr,
+                          index_t nrows) {
       float* dpk = grow(tl_dpack, kMaxCOB * nrows * nvt * 16);
       switch (KW) {
-        case 1: dw_band<1>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
-        case 3: dw_band<3>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
-        case 5: dw_band<5>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
-        default: dw_band<7>(acc, Ci, KH, Co, xp, rows, Wp, d0, dc, dr, W, nrows, tail, dpk); break;
+        case 1: dw_band<1>(acc, Ci, KH, Co, xp, xcs, xrs, d0, dc, dr, W, nrows, tail, dpk); break;
+        case 3: dw_band<3>(acc, Ci, KH, Co, xp, xcs, xrs, d0, dc, dr, W, nrows, tail, dpk); break;
+        case 5: dw_band<5>(acc, Ci, KH, Co, xp, xcs, xrs, d0, dc, dr, W, nrows, tail, dpk); break;
+        default: dw_band<7>(acc, Ci, KH, Co, xp, xcs, xrs, d0, dc, dr, W, nrows, tail, dpk); break;
       }
     };
     if (H == 1) {
@@ -299,9 +317,13 @@ void direct_dweight(float* dweight, const float* dout, const float* x, index_t N
       const index_t per = std::max<index_t>(1, std::min<index_t>(kDwSamples, 48 / nvt));
       for (index_t s0 = n0; s0 < n1; s0 += per) {
         const index_t nrows = std::min(per, n1 - s0);
+        if (x_padded) {  // sample r, channel ci at x_padded + ((s0 + r)·Ci + ci)·Wp
+          band(x_padded + s0 * Ci * Wp, Wp, Ci * Wp, dout + s0 * Co * W, W, Co * W, nrows);
+          continue;
+        }
         float* xp = grow(tl_pad, Ci * nrows * Wp);
         pad_samples(x + s0 * Ci * W, Ci, W, nrows, pw, Wp, xp);
-        band(xp, nrows, dout + s0 * Co * W, W, Co * W, nrows);
+        band(xp, nrows * Wp, Wp, dout + s0 * Co * W, W, Co * W, nrows);
       }
     } else {
       for (index_t n = n0; n < n1; ++n)
@@ -309,16 +331,18 @@ void direct_dweight(float* dweight, const float* dout, const float* x, index_t N
           const index_t nrows = std::min(kDwBand, H - oh0), rows = nrows + KH - 1;
           float* xp = grow(tl_pad, Ci * rows * Wp);
           pad_band(x + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
-          band(xp, rows, dout + n * Co * plane + oh0 * W, plane, W, nrows);
+          band(xp, rows * Wp, Wp, dout + n * Co * plane + oh0 * W, plane, W, nrows);
         }
     }
     float* pg = partial + gi * WL;
     for (index_t i = 0; i < WL; ++i) pg[i] = _mm512_reduce_add_ps(_mm512_loadu_ps(acc + 16 * i));
   });
   detail::parallel_for(G * WL > detail::kParallelMin, WL, [&](index_t i) {
-    float s = dweight[i];
+    float* d = i < WK ? dweight + i : dbias ? dbias + (i - WK) : nullptr;
+    if (!d) return;
+    float s = *d;
     for (index_t gi = 0; gi < G; ++gi) s += partial[gi * WL + i];
-    dweight[i] = s;
+    *d = s;
   });
 }
 
@@ -351,18 +375,27 @@ bool conv_direct_ok(const ConvGeom& g) {
 #endif
 }
 
-void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
-                         bool relu) {
+index_t conv_direct_pitch(index_t W) {
 #if CHOREO_HAVE_DIRECT
+  return padded_pitch(W);
+#else
+  return W;
+#endif
+}
+
+void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
+                         bool relu, const real* inp_padded) {
+#if CHOREO_HAVE_DIRECT
+  if (inp_padded && g.H != 1) throw std::logic_error("conv_direct_forward: a padded input is 1-d only");
   const index_t KK = g.KH * g.KW;
   float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // [Ci, KH, KW, Co]
   for (index_t co = 0; co < g.Co; ++co)
     for (index_t ci = 0; ci < g.Ci; ++ci)
       for (index_t k = 0; k < KK; ++k) wp[(ci * KK + k) * g.Co + co] = weight[(co * g.Ci + ci) * KK + k];
   direct_conv(out, inp, wp, bias, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
-              g.pw, false, relu);
+              g.pw, false, relu, inp_padded);
 #else
-  (void)out, (void)inp, (void)weight, (void)bias, (void)g, (void)relu;
+  (void)out, (void)inp, (void)weight, (void)bias, (void)g, (void)relu, (void)inp_padded;
   throw std::logic_error("conv_direct_forward: not built (needs float and AVX-512)");
 #endif
 }
@@ -384,15 +417,18 @@ void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, co
 }
 
 void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                          const real* weight, const ConvGeom& g, bool overwrite_dinp) {
+                          const real* weight, const ConvGeom& g, bool overwrite_dinp, const real* inp_padded) {
 #if CHOREO_HAVE_DIRECT
+  if (inp_padded && g.H != 1) throw std::logic_error("conv_direct_backward: a padded input is 1-d only");
   if (dinp) conv_direct_input_grad(dinp, dout, weight, g, !overwrite_dinp);
-  if (dweight)
-    direct_dweight(dweight, dout, inp, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
-                   g.pw);
-  if (dbias) direct_dbias(dbias, dout, g.N, g.Co, g.H * g.W);
+  if (dweight)  // the bias gradient comes out of the same pass over dout
+    direct_dweight(dweight, dbias, dout, inp, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH),
+                   static_cast<int>(g.KW), g.ph, g.pw, inp_padded);
+  else if (dbias)
+    direct_dbias(dbias, dout, g.N, g.Co, g.H * g.W);
 #else
   (void)dinp, (void)dweight, (void)dbias, (void)dout, (void)inp, (void)weight, (void)g, (void)overwrite_dinp;
+  (void)inp_padded;
   throw std::logic_error("conv_direct_backward: not built (needs float and AVX-512)");
 #endif
 }

@@ -20,19 +20,29 @@ bool conv_direct_ok(const ConvGeom& g);
 
 // Same contracts as conv2d_forward / conv2d_backward (backward ADDS into the buffers given, except
 // dinp when overwrite_dinp; relu fuses max(·, 0) into the forward's stores).
+// inp_padded (1-d convs only): the input already in the kernels' padded layout — [N, Ci, Wp] with
+// Wp = conv_direct_pitch(W), sample n channel c at (n·Ci + c)·Wp + pw, zeros around — read in place
+// instead of copying each sample into that layout (inp is then not read and may be nullptr).
+index_t conv_direct_pitch(index_t W);
 void conv_direct_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
-                         bool relu = false);
+                         bool relu = false, const real* inp_padded = nullptr);
 void conv_direct_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                          const real* weight, const ConvGeom& g, bool overwrite_dinp = false);
+                          const real* weight, const ConvGeom& g, bool overwrite_dinp = false,
+                          const real* inp_padded = nullptr);
 // The input gradient alone; accumulate = false writes dinp instead of adding (for scratch buffers).
 void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, const ConvGeom& g, bool accumulate);
 
 // Strided 1-d convs (H = KH = 1, stride s ≥ 2, s·Wo ≥ W) as a stride-1 conv over the input's s
 // polyphase components (kernels_polyphase.cpp), when that conv suits the direct kernels (Wo ≥ 16).
 bool conv_polyphase_ok(const ConvGeom& g);
+// The phases are written once, already padded for the direct kernels; `saved` (may be nullptr), of
+// conv_polyphase_saved_size(g) floats, keeps them from the forward for the backward, which then
+// does not split the input again (inp is then not read).
+index_t conv_polyphase_saved_size(const ConvGeom& g);
 void conv_polyphase_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
-                            bool relu = false);
+                            bool relu = false, real* saved = nullptr);
 void conv_polyphase_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                             const real* weight, const ConvGeom& g, bool overwrite_dinp = false);
+                             const real* weight, const ConvGeom& g, bool overwrite_dinp = false,
+                             const real* saved = nullptr);
 
 }  // namespace choreo::kernels

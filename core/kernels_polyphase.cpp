@@ -44,27 +44,34 @@ real* grow(Buffer& b, index_t n) {
   return b.data();
 }
 
-// phases [N, Ci·s, Lo]: channel ci·s + r holds x[n, ci, s·i + r] (zero past the input's end).
+// Padded phases [N, Ci·s, Wp] (the direct kernels' padded 1-d layout, Wp = conv_direct_pitch(Lo)):
+// channel ci·s + r holds x[n, ci, s·i + r] at column Q + i (zero past the input's end), zeros in the
+// Q columns before and in the rest of the row after — split and padded in one pass.
 // The branch-free inner loops (full groups of s samples, then the tail) let GCC vectorise them.
-void split_phases(real* ph, const real* x, const ConvGeom& g, const Polyphase& pp) {
-  const index_t L = g.W, Lo = g.Wo, s = pp.s, full = L / s;
+void split_phases_padded(real* ph, const real* x, const ConvGeom& g, const Polyphase& pp, index_t Wp) {
+  const index_t L = g.W, Lo = g.Wo, s = pp.s, full = L / s, Q = pp.Q;
   detail::parallel_for(g.N * g.Ci * L > detail::kParallelMin, g.N * g.Ci, [&](index_t nc) {
     const real* src = x + nc * L;
-    real* d = ph + nc * s * Lo;
+    real* rows = ph + nc * s * Wp;
+    for (index_t r = 0; r < s; ++r) {  // the margins are a few floats: plain loops, not memset calls
+      real* d = rows + r * Wp;
+      for (index_t i = 0; i < Q; ++i) d[i] = 0;
+      for (index_t i = Q + Lo; i < Wp; ++i) d[i] = 0;
+    }
     if (s == 2) {
-      real* e = d;
-      real* o = d + Lo;
+      real* e = rows + Q;
+      real* o = rows + Wp + Q;
       for (index_t i = 0; i < full; ++i) {
         e[i] = src[2 * i];
         o[i] = src[2 * i + 1];
       }
     } else {
       for (index_t r = 0; r < s; ++r)
-        for (index_t i = 0; i < full; ++i) d[r * Lo + i] = src[s * i + r];
+        for (index_t i = 0; i < full; ++i) rows[r * Wp + Q + i] = src[s * i + r];
     }
     for (index_t r = 0; r < s; ++r)
-      for (index_t i = full; i < Lo; ++i) d[r * Lo + i] = s * i + r < L ? src[s * i + r] : real(0);
-  }); // each (n, ci) writes its own phases
+      for (index_t i = full; i < Lo; ++i) rows[r * Wp + Q + i] = s * i + r < L ? src[s * i + r] : real(0);
+  }); // each (n, ci) writes its own rows
 }
 
 // The inverse scatter into dx [N, Ci, L]: adding, or writing every element when Overwrite.
@@ -122,31 +129,42 @@ bool conv_polyphase_ok(const ConvGeom& g) {
   return pp.K2 <= 7 && conv_direct_ok(pp.eq);
 }
 
+index_t conv_polyphase_saved_size(const ConvGeom& g) {
+  const Polyphase pp = plan(g);
+  return pp.eq.N * pp.eq.Ci * conv_direct_pitch(pp.eq.W);
+}
+
 void conv_polyphase_forward(real* out, const real* inp, const real* weight, const real* bias, const ConvGeom& g,
-                            bool relu) {
+                            bool relu, real* saved) {
   const Polyphase pp = plan(g);
   const ConvGeom& e = pp.eq;
-  real* ph = grow(tl_phases, e.N * e.Ci * e.W);        // [N, Ci·s, Lo]
-  real* w2 = grow(tl_weights, e.Co * e.Ci * e.KW);     // [Co, Ci·s, K']
-  split_phases(ph, inp, g, pp);
+  const index_t Wp = conv_direct_pitch(e.W);
+  real* ph = saved ? saved : grow(tl_phases, e.N * e.Ci * Wp);  // [N, Ci·s, Wp], padded
+  real* w2 = grow(tl_weights, e.Co * e.Ci * e.KW);              // [Co, Ci·s, K']
+  split_phases_padded(ph, inp, g, pp, Wp);
   pack_weights(w2, weight, g, pp);
-  conv_direct_forward(out, ph, w2, bias, e, relu);
+  conv_direct_forward(out, nullptr, w2, bias, e, relu, ph);
 }
 
 void conv_polyphase_backward(real* dinp, real* dweight, real* dbias, const real* dout, const real* inp,
-                             const real* weight, const ConvGeom& g, bool overwrite_dinp) {
+                             const real* weight, const ConvGeom& g, bool overwrite_dinp, const real* saved) {
   const Polyphase pp = plan(g);
   const ConvGeom& e = pp.eq;
+  const index_t Wp = conv_direct_pitch(e.W);
   const index_t nph = e.N * e.Ci * e.W, nw2 = e.Co * e.Ci * e.KW;
-  real* ph = grow(tl_phases, nph);
+  const real* ph = saved;  // the padded phases the forward kept, or split again here
+  if (!ph && dweight) {
+    real* split = grow(tl_phases, e.N * e.Ci * Wp);
+    split_phases_padded(split, inp, g, pp, Wp);
+    ph = split;
+  }
   real* w2 = grow(tl_weights, nw2);
-  split_phases(ph, inp, g, pp);
   pack_weights(w2, weight, g, pp);
   real* dph = dinp ? grow(tl_dphases, nph) : nullptr;
   real* dw2 = dweight ? grow(tl_dweights, nw2) : nullptr;
   if (dw2) std::memset(dw2, 0, sizeof(real) * static_cast<size_t>(nw2));
   if (dph) conv_direct_input_grad(dph, dout, w2, e, /*accumulate=*/false);  // dph is scratch: no zeroing
-  conv_direct_backward(nullptr, dw2, dbias, dout, ph, w2, e);
+  conv_direct_backward(nullptr, dw2, dbias, dout, nullptr, w2, e, false, ph);
   if (dph) {
     if (overwrite_dinp) merge_phases<true>(dinp, dph, g, pp);
     else merge_phases<false>(dinp, dph, g, pp);

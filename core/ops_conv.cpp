@@ -62,15 +62,19 @@ Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv1dA
                            a.dilation);
   check_output("conv1d", g, x, weight);
   Tensor out = Tensor::empty({g.N, g.Co, g.Wo});
-  kernels::conv1d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g, a.relu);
-  // Saves the input and weight (the columns are recomputed in backward rather than kept); a fused
-  // ReLU's mask is the output itself.
+  // Saves the input and weight (the columns are recomputed in backward rather than kept), plus what
+  // the kernel asks to keep (a strided conv's phases); a fused ReLU's mask is the output itself.
+  Buffer saved(needs_grad({&x, &weight, &bias}) ? kernels::conv2d_saved_size(g) : 0);
+  kernels::conv1d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g, a.relu,
+                          saved.size() ? saved.data() : nullptr);
   const bool relu = a.relu;
-  return record(out, relu ? "conv1d_relu" : "conv1d", edges(x, weight, bias), [x, weight, bias, g, relu](TensorImpl& o) {
-    const real* dout = relu ? relu_masked_grad(o) : o.grad.data();
-    const GradSlot dx = grad_slot(x);
-    kernels::conv1d_backward(dx.data, grad_of(weight), grad_of(bias), dout, x.data(), weight.data(), g, dx.fresh);
-  });
+  return record(out, relu ? "conv1d_relu" : "conv1d", edges(x, weight, bias),
+                [x, weight, bias, g, relu, saved = std::move(saved)](TensorImpl& o) {
+                  const real* dout = relu ? relu_masked_grad(o) : o.grad.data();
+                  const GradSlot dx = grad_slot(x);
+                  kernels::conv1d_backward(dx.data, grad_of(weight), grad_of(bias), dout, x.data(), weight.data(), g,
+                                           dx.fresh, saved.size() ? saved.data() : nullptr);
+                });
 }
 
 Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv2dArgs a) {

@@ -90,31 +90,32 @@ TEST_CASE("kernels: linear and matmul forward/backward match the reference", "[k
 }
 
 namespace {
-using ConvFwd = void (*)(real*, const real*, const real*, const real*, const k::ConvGeom&, bool relu);
+using ConvFwd = void (*)(real*, const real*, const real*, const real*, const k::ConvGeom&, bool relu, real* saved);
 using ConvBwd = void (*)(real*, real*, real*, const real*, const real*, const real*, const k::ConvGeom&,
-                         bool overwrite_dinp);
+                         bool overwrite_dinp, const real* saved);
 using RefFwd = void (*)(real*, const real*, const real*, const real*, const k::ConvGeom&);
 using RefBwd = void (*)(real*, real*, real*, const real*, const real*, const real*, const k::ConvGeom&);
 
 // A conv kernel pair against the reference pair on random data; backward must ADD into prefilled
-// gradient buffers. Then the two options: the fused ReLU must equal relu(reference), and
-// overwrite_dinp must write dinp whatever it held (here NaN) as the reference adds into zeros.
-void check_conv(const k::ConvGeom& g, ConvFwd fwd, RefFwd fwd_ref, ConvBwd bwd, RefBwd bwd_ref) {
+// gradient buffers. Then the options: the fused ReLU must equal relu(reference), overwrite_dinp
+// must write dinp whatever it held (here NaN) as the reference adds into zeros, and a backward given
+// what its forward saved must not need the input any more (it gets a wrong one).
+void check_conv(const k::ConvGeom& g, ConvFwd fwd, RefFwd fwd_ref, ConvBwd bwd, RefBwd bwd_ref, index_t nsaved = 0) {
   const index_t nx = g.N * g.Ci * g.H * g.W, nw = g.Co * g.Ci * g.KH * g.KW, ny = g.N * g.Co * g.Ho * g.Wo;
   Vec x = randn_vec(nx, gen()), w = randn_vec(nw, gen(), 0.2f), b = randn_vec(g.Co, gen()), dy = randn_vec(ny, gen());
   Vec y0 = zeros(ny), y1 = zeros(ny);
-  fwd(y0.data(), x.data(), w.data(), b.data(), g, false);
+  fwd(y0.data(), x.data(), w.data(), b.data(), g, false, nullptr);
   fwd_ref(y1.data(), x.data(), w.data(), b.data(), g);
   CHECK(rel_err(y0, y1) < kTol);
   Vec dx0 = prefilled(nx), dw0 = prefilled(nw), db0 = prefilled(g.Co), dx1 = dx0, dw1 = dw0, db1 = db0;
-  bwd(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g, false);
+  bwd(dx0.data(), dw0.data(), db0.data(), dy.data(), x.data(), w.data(), g, false, nullptr);
   bwd_ref(dx1.data(), dw1.data(), db1.data(), dy.data(), x.data(), w.data(), g);
   CHECK(rel_err(dx0, dx1) < kTol);
   CHECK(rel_err(dw0, dw1) < kTol);
   CHECK(rel_err(db0, db1) < kTol);
 
   Vec yr = Vec(static_cast<size_t>(ny), real(-7));
-  fwd(yr.data(), x.data(), w.data(), b.data(), g, true);
+  fwd(yr.data(), x.data(), w.data(), b.data(), g, true, nullptr);
   index_t negatives = 0;
   for (real& v : y1) {
     negatives += v < 0;
@@ -124,13 +125,30 @@ void check_conv(const k::ConvGeom& g, ConvFwd fwd, RefFwd fwd_ref, ConvBwd bwd, 
   CHECK(rel_err(yr, y1) < kTol);
 
   Vec dxo = Vec(static_cast<size_t>(nx), std::numeric_limits<real>::quiet_NaN()), dxz = zeros(nx);
-  bwd(dxo.data(), nullptr, nullptr, dy.data(), x.data(), w.data(), g, true);
+  bwd(dxo.data(), nullptr, nullptr, dy.data(), x.data(), w.data(), g, true, nullptr);
   bwd_ref(dxz.data(), nullptr, nullptr, dy.data(), x.data(), w.data(), g);
   CHECK(rel_err(dxo, dxz) < kTol);
+
+  if (nsaved > 0) {
+    Vec saved(static_cast<size_t>(nsaved)), ys = zeros(ny), wrong_x = zeros(nx);
+    fwd(ys.data(), x.data(), w.data(), b.data(), g, false, saved.data());
+    CHECK(ys == y0);
+    Vec dxs = dx1, dws = dw1, dbs = db1;  // the reference's results, then added to once more
+    Vec dxr = dx1, dwr = dw1, dbr = db1;
+    bwd(dxs.data(), dws.data(), dbs.data(), dy.data(), wrong_x.data(), w.data(), g, false, saved.data());
+    bwd_ref(dxr.data(), dwr.data(), dbr.data(), dy.data(), x.data(), w.data(), g);
+    CHECK(rel_err(dxs, dxr) < kTol);
+    CHECK(rel_err(dws, dwr) < kTol);
+    CHECK(rel_err(dbs, dbr) < kTol);
+  }
 }
 void check_conv2d(const k::ConvGeom& g, bool one_d) {
-  if (one_d) check_conv(g, k::conv1d_forward, k::conv1d_forward_ref, k::conv1d_backward, k::conv1d_backward_ref);
-  else check_conv(g, k::conv2d_forward, k::conv2d_forward_ref, k::conv2d_backward, k::conv2d_backward_ref);
+  if (one_d)
+    check_conv(g, k::conv1d_forward, k::conv1d_forward_ref, k::conv1d_backward, k::conv1d_backward_ref,
+               k::conv2d_saved_size(g));
+  else
+    check_conv(g, k::conv2d_forward, k::conv2d_forward_ref, k::conv2d_backward, k::conv2d_backward_ref,
+               k::conv2d_saved_size(g));
 }
 }  // namespace
 
@@ -161,7 +179,13 @@ namespace {
 void check_direct(k::ConvGeom g) {
   g.finish();
   REQUIRE(k::conv_direct_ok(g));
-  check_conv(g, k::conv_direct_forward, k::conv2d_forward_ref, k::conv_direct_backward, k::conv2d_backward_ref);
+  // The direct kernels' last argument is a pre-padded input, not a saved buffer: called without it.
+  const ConvFwd fwd = [](real* o, const real* x, const real* w, const real* b, const k::ConvGeom& gg, bool relu, real*) {
+    k::conv_direct_forward(o, x, w, b, gg, relu);
+  };
+  const ConvBwd bwd = [](real* dx, real* dw, real* db, const real* dy, const real* x, const real* w, const k::ConvGeom& gg,
+                         bool overwrite, const real*) { k::conv_direct_backward(dx, dw, db, dy, x, w, gg, overwrite); };
+  check_conv(g, fwd, k::conv2d_forward_ref, bwd, k::conv2d_backward_ref);
 }
 k::ConvGeom geom(index_t N, index_t Ci, index_t Co, index_t H, index_t W, index_t KH, index_t KW) {
   k::ConvGeom g;
