@@ -97,6 +97,8 @@ bool pass_grad_through(TensorImpl& out, const Tensor& in) {
   return true;
 }
 
+bool grad_is_scratch(const TensorImpl& out) { return tl_walk_root != nullptr && &out != tl_walk_root; }
+
 // ---- backward -----------------------------------------------------------------------------------
 
 void run_backward(Tensor& root) {

@@ -141,6 +141,10 @@ GradSlot grad_slot(const Tensor& t);
 // and `out` is not the walk's root (whose gradient the caller may still read). False: add instead.
 bool pass_grad_through(TensorImpl& out, const Tensor& in);
 
+// True when out's gradient is dropped right after its rule runs (out is not the walk's root), so
+// the rule may use that buffer as scratch — e.g. mask it in place.
+bool grad_is_scratch(const TensorImpl& out);
+
 // Walks the graph from `root` (whose grad is already seeded) in reverse topological order.
 void run_backward(Tensor& root);
 

@@ -34,13 +34,17 @@ void check_output(const char* op, const kernels::ConvGeom& g, const Tensor& x, c
 }
 
 // The gradient at a fused ReLU's input: out.grad where the output is positive, else 0 (y > 0 iff
-// the pre-activation was, so the output itself is the mask). Written into a per-thread scratch
-// that only grows — out.grad stays as it was (it is the caller's seed when out is the root).
-const real* relu_masked_grad(const TensorImpl& o) {
+// the pre-activation was, so the output itself is the mask). Masked in place when out.grad is
+// dropped after this rule anyway (one stream less than writing a copy); at the walk's root — where
+// out.grad is the caller's seed — into a per-thread scratch that only grows.
+const real* relu_masked_grad(TensorImpl& o) {
   thread_local Buffer tl_masked;
   const index_t n = o.shape.numel();
-  if (tl_masked.size() < n) tl_masked = Buffer(n);
-  real* dz = tl_masked.data();
+  real* dz = o.grad.data();
+  if (!grad_is_scratch(o)) {
+    if (tl_masked.size() < n) tl_masked = Buffer(n);
+    dz = tl_masked.data();
+  }
   const real* go = o.grad.data();
   const real* y = o.data.data();
   // go · (0 or 1), exactly relu()'s rule (and branch-free, so it vectorises: the mask is random).

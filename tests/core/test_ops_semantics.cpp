@@ -136,7 +136,7 @@ TEST_CASE("ops: a tensor feeding several rules gets the sum, whichever rule writ
           if (o >= 0 && o < 20) want += wsum[static_cast<size_t>(ci * 3 + k)];
         }
         INFO("x[" << n << ", " << ci << ", " << l << "]");
-        CHECK(x.grad()[i] == Approx(want).epsilon(1e-5));
+        CHECK(x.grad()[i] == Approx(want).epsilon(1e-5).margin(1e-5));  // terms of order 1 may cancel
       }
 }
 
@@ -149,6 +149,21 @@ TEST_CASE("ops: reshape at the root keeps the root's gradient (nothing is handed
     CHECK(x.grad()[i] == seed.data()[i]);
     CHECK(r.grad()[i] == seed.data()[i]);
   }
+}
+
+TEST_CASE("ops: a fused conv + relu at the root leaves its seed gradient as it was", "[ops][autograd]") {
+  // Inside a walk the rule masks out.grad in place (it is dropped afterwards); at the root it is
+  // the caller's seed and must survive.
+  Tensor x = randn_t({2, 3, 40}, gen(), 1, true), w = randn_t({4, 3, 5}, gen(), 1, true);
+  Tensor y = conv1d(x, w, Tensor(), Conv1dArgs{2, 2, 1, true});
+  const std::vector<real> seed = randn_vec(y.numel(), gen());
+  y.backward(Tensor::from(y.shape(), seed));
+  index_t clipped = 0;
+  for (index_t i = 0; i < y.numel(); ++i) {
+    clipped += y.data()[i] == 0;
+    CHECK(y.grad()[i] == seed[static_cast<size_t>(i)]);
+  }
+  CHECK(clipped > 0);
 }
 
 TEST_CASE("ops: conv with a fused relu equals relu(conv) in value and every gradient", "[ops][autograd]") {
