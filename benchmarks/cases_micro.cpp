@@ -13,6 +13,8 @@
 // FLOPs follow torch_ref/flops.py: forward = 2·MACs, forward+backward = 3 × forward.
 // Convolutions are validated on a smaller batch at the same spatial size (the reference is a plain
 // double-accumulating loop, seconds per sample); everything else at full size.
+#include <algorithm>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -27,21 +29,23 @@ namespace {
 using FwdFn = void (*)(real*, const real*, const real*, const real*, const kernels::ConvGeom&);
 using BwdFn = void (*)(real*, real*, real*, const real*, const real*, const real*, const kernels::ConvGeom&);
 
-// A fast kernel with its optional arguments (fused ReLU, overwriting dinp, saved / pre-padded
-// input) off, as the references.
+// A fast kernel with its optional arguments off (fused ReLU, saved / pre-padded input), except that
+// its backward writes dinp rather than adding into it — what the conv op does when the input's
+// gradient buffer is fresh, and what PyTorch does after x.grad = None.
 template <auto F>
 void fwd_plain(real* out, const real* inp, const real* w, const real* b, const kernels::ConvGeom& g) {
   F(out, inp, w, b, g, false, nullptr);
 }
 template <auto F>
-void bwd_plain(real* dinp, real* dw, real* db, const real* dout, const real* inp, const real* w,
-               const kernels::ConvGeom& g) {
-  F(dinp, dw, db, dout, inp, w, g, false, nullptr);
+void bwd_fresh_dinp(real* dinp, real* dw, real* db, const real* dout, const real* inp, const real* w,
+                    const kernels::ConvGeom& g) {
+  F(dinp, dw, db, dout, inp, w, g, /*overwrite_dinp=*/true, nullptr);
 }
 
 struct ConvKernels {
   FwdFn fwd, fwd_ref;
   BwdFn bwd, bwd_ref;
+  bool bwd_writes_dinp = false;  // bwd writes dinp (no zeroing needed) instead of adding into it
 };
 
 struct ConvState {
@@ -71,6 +75,8 @@ std::string validate_conv(const ConvKernels& k, const kernels::ConvGeom& gv, boo
   std::string err = compare("forward", s.out.data(), ref_out.data(), s.out.numel(), 1e-4);
   if (!with_backward) return err;
   Tensor rdx = Tensor::zeros(s.dx.shape()), rdw = Tensor::zeros(s.dw.shape()), rdb = Tensor::zeros(s.db.shape());
+  if (k.bwd_writes_dinp)  // garbage in dinp: the kernel must write every element
+    std::fill(s.dx.data(), s.dx.data() + s.dx.numel(), std::numeric_limits<real>::quiet_NaN());
   k.bwd(s.dx.data(), s.dw.data(), s.db.data(), s.dout.data(), s.x.data(), s.w.data(), s.g);
   k.bwd_ref(rdx.data(), rdw.data(), rdb.data(), s.dout.data(), s.x.data(), s.w.data(), s.g);
   err = both(err, compare("dinp", s.dx.data(), rdx.data(), rdx.numel(), 1e-4));
@@ -92,7 +98,8 @@ void register_conv(const std::string& name, const std::string& shapes, const Con
       ConvState& s = *st;
       k.fwd(s.out.data(), s.x.data(), s.w.data(), s.b.data(), s.g);
       if (!bwd) return;
-      zero(s.dx), zero(s.dw), zero(s.db);
+      if (!k.bwd_writes_dinp) zero(s.dx);
+      zero(s.dw), zero(s.db);
       k.bwd(s.dx.data(), s.dw.data(), s.db.data(), s.dout.data(), s.x.data(), s.w.data(), s.g);
     };
     c.teardown = [st] { *st = ConvState(); };
@@ -263,15 +270,15 @@ void register_geodesic() {
 struct RegisterMicro {
   RegisterMicro() {
     using namespace kernels;
-    const ConvKernels k2d{fwd_plain<conv2d_forward>, conv2d_forward_ref, bwd_plain<conv2d_backward>, conv2d_backward_ref};
+    const ConvKernels k2d{fwd_plain<conv2d_forward>, conv2d_forward_ref, bwd_fresh_dinp<conv2d_backward>, conv2d_backward_ref, true};
     register_conv("conv2d", "x 48x32x192x96, w 32x32x3x3 pad 1", k2d, conv2d_geom(48, 32, 192, 96, 32, 3, 3, 1, 1),
                   conv2d_geom(3, 32, 192, 96, 32, 3, 3, 1, 1), 48.0 * 192 * 96 * 32 * 32 * 9);
     if (conv_direct_ok(conv2d_geom(48, 32, 192, 96, 32, 3, 3, 1, 1))) {  // the direct AVX-512 kernels on their own
-      const ConvKernels kd{fwd_plain<conv_direct_forward>, conv2d_forward_ref, bwd_plain<conv_direct_backward>, conv2d_backward_ref};
+      const ConvKernels kd{fwd_plain<conv_direct_forward>, conv2d_forward_ref, bwd_fresh_dinp<conv_direct_backward>, conv2d_backward_ref, true};
       register_conv("conv2d_direct", "x 48x32x192x96, w 32x32x3x3 pad 1", kd,
                     conv2d_geom(48, 32, 192, 96, 32, 3, 3, 1, 1), conv2d_geom(3, 32, 192, 96, 32, 3, 3, 1, 1),
                     48.0 * 192 * 96 * 32 * 32 * 9);
-      const ConvKernels kd1{fwd_plain<conv_direct_forward>, conv1d_forward_ref, bwd_plain<conv_direct_backward>, conv1d_backward_ref};
+      const ConvKernels kd1{fwd_plain<conv_direct_forward>, conv1d_forward_ref, bwd_fresh_dinp<conv_direct_backward>, conv1d_backward_ref, true};
       register_conv("conv1d_direct", "x 8x64x1000, w 64x64x5 pad 2", kd1, conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1),
                     conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1), 8.0 * 1000 * 64 * 64 * 5);
     }
@@ -281,7 +288,7 @@ struct RegisterMicro {
                   conv_transpose2d_geom(48, 32, 96, 48, 32, 2, 2, 2, 0),
                   conv_transpose2d_geom(3, 32, 96, 48, 32, 2, 2, 2, 0), 48.0 * 32 * 96 * 48 * 32 * 4);
     register_pool();
-    const ConvKernels k1d{fwd_plain<conv1d_forward>, conv1d_forward_ref, bwd_plain<conv1d_backward>, conv1d_backward_ref};
+    const ConvKernels k1d{fwd_plain<conv1d_forward>, conv1d_forward_ref, bwd_fresh_dinp<conv1d_backward>, conv1d_backward_ref, true};
     register_conv("conv1d", "x 8x64x1000, w 64x64x5 pad 2", k1d, conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1),
                   conv1d_geom(8, 64, 1000, 64, 5, 1, 2, 1), 8.0 * 1000 * 64 * 64 * 5);
     register_gru();
