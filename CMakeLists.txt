@@ -23,6 +23,10 @@ elseif(CHOREO_ARCH STREQUAL "avx2")
   add_compile_options(-mavx2 -mfma)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# No code reads errno after a math call; without this flag std::sqrt keeps a scalar errno branch and
+# loops that take square roots (the geodesic loss, normalisations) cannot be vectorised. IEEE results
+# are unchanged (sqrt is correctly rounded either way).
+add_compile_options(-fno-math-errno)
 # Eigen must never thread on its own: our kernels split work by output, deterministically.
 add_compile_definitions(EIGEN_DONT_PARALLELIZE)
 if(CHOREO_SANITIZE)

@@ -17,6 +17,9 @@
 // Sums over the batch (weight/bias gradients) go through per-group partials reduced in a fixed order.
 // GEMMs call single-threaded Eigen on fixed tiles, so results are bit-identical at any thread count.
 #pragma once
+#include <algorithm>
+#include <limits>
+
 #include "core/tensor.h"
 
 namespace choreo::kernels {
@@ -142,8 +145,10 @@ void gru_backward_ref(real* dinp, real* dh0, real* dw_ih, real* dw_hh, real* db_
 // pred, target [Q, 4] (w, x, y, z). angle [Q] (may be nullptr) gets θ_q = 2·atan2(|v|, |w|) for
 // (w, v) = conj(pred_q/|pred_q|) ⊗ target_q; returns Σ_q θ_q (accumulated in double, fixed order).
 double geodesic_forward(real* angle, const real* pred, const real* target, index_t Q);
-// dpred, dtarget [Q, 4] (either may be nullptr) += scale · dθ_q/d(pred, target). At |v| <= 1e-12 (zero
-// angle) the gradient through |v| is taken as 0 — a subgradient of the |x|-like kink, finite.
+// dpred, dtarget [Q, 4] (either may be nullptr) += scale · dθ_q/d(pred, target). At |v| <= kGeodesicTinyVec
+// (zero angle, up to rounding) the gradient through |v| is taken as 0 — a subgradient of the |x|-like
+// kink, finite. The threshold sits above the rounding noise of v computed in `real`: 16 ulp of 1.
+constexpr double kGeodesicTinyVec = std::max(1e-12, 16.0 * std::numeric_limits<real>::epsilon());
 void geodesic_backward(real* dpred, real* dtarget, real scale, const real* pred, const real* target, index_t Q);
 double geodesic_forward_ref(real* angle, const real* pred, const real* target, index_t Q);
 void geodesic_backward_ref(real* dpred, real* dtarget, real scale, const real* pred, const real* target, index_t Q);

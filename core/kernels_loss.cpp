@@ -1,11 +1,19 @@
 // Geodesic-distance kernels for quaternion rotations: forward next to backward.
 //
+// Dims: Q quaternions, each (w, x, y, z); L = kLanes quaternions handled together.
 // For pred p (normalised to q̂ = (a, b)) and target t = (tw, tv), the relative rotation is
 //   (w, v) = conj(q̂) ⊗ t = (a·tw + b·tv,  a·tv − tw·b − b × tv)
 // and its angle θ = 2·atan2(|v|, |w|). Using |w| folds the double cover (q and −q are the same
 // rotation); atan2 stays well-conditioned near 0 and near π, unlike acos of a dot product.
+//
+// Why lanes: a quaternion is 4 numbers, too few for a vector register, so L quaternions are
+// de-interleaved into structure-of-arrays form (one array per component) and every step below is a
+// plain loop over the L lanes that the compiler turns into vector instructions. The arithmetic is in
+// `real` (float in the shipped build, as PyTorch's); only the loss sum is accumulated in double.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "core/kernels.h"
@@ -14,48 +22,107 @@
 namespace choreo::kernels {
 namespace {
 
-constexpr index_t kQuatChunk = 2048;  // fixed partial-sum chunk (not per thread)
-constexpr double kNormFloor = 1e-12;  // a zero-length pred is treated as this long
-// Below this |v| the relative rotation counts as the identity for the gradient: its direction v/|v|
-// would only be rounding noise (the angle is ~1e-12 rad), so the gradient through |v| is 0 there.
-constexpr double kTinyVec = 1e-12;
+constexpr int kLanes = 16;             // one AVX-512 register of floats
+constexpr index_t kQuatChunk = 2048;   // fixed work/partial-sum chunk (a multiple of kLanes, not per thread)
+constexpr real kNormFloor = real(1e-12);  // a zero-length pred is treated as this long
+constexpr real kTiny = static_cast<real>(kGeodesicTinyVec);
 
-inline void cross3(const double* x, const double* y, double* out) {
-  out[0] = x[1] * y[2] - x[2] * y[1];
-  out[1] = x[2] * y[0] - x[0] * y[2];
-  out[2] = x[0] * y[1] - x[1] * y[0];
+// atan2(y, x) for y, x >= 0, in [0, π/2]. In float: the ratio r = min/max in [0, 1] is reduced to
+// |u| <= tan(π/8) by atan(r) = π/4 + atan((r − 1)/(r + 1)), then atan(u) = u + u·z·P(z), z = u², with
+// P's coefficients fitted (iteratively reweighted least squares for the minimax relative error) by
+// this project: relative error 2.1e-8 before rounding, below float's 6e-8. Branch-free, so a loop
+// over lanes vectorises. The double build (gradient checks) uses the library's atan2.
+inline real atan2_nonneg(real y, real x) {
+  if constexpr (std::is_same_v<real, double>) {
+    return std::atan2(y, x);
+  } else {
+    const float hi = std::max(y, x), lo = std::min(y, x);
+    const float r = hi > 0.0f ? lo / hi : 0.0f;
+    const bool big = r > 0.41421356f;  // tan(π/8)
+    const float u = big ? (r - 1.0f) / (r + 1.0f) : r;
+    const float z = u * u;
+    const float p = -0.33332955f + z * (0.19977926f + z * (-0.13879850f + z * 0.080603078f));
+    const float at = u + u * z * p + (big ? 0.78539816f : 0.0f);
+    return y > x ? 1.57079633f - at : at;
+  }
 }
 
-// q̂ = p/|p| and the relative rotation (w, v); returns |p|.
-inline double relative(const real* p, const real* t, double* qh, double& w, double* v) {
-  const double n = std::max(kNormFloor, std::sqrt(double(p[0]) * p[0] + double(p[1]) * p[1] +
-                                                  double(p[2]) * p[2] + double(p[3]) * p[3]));
-  for (int j = 0; j < 4; ++j) qh[j] = p[j] / n;
-  const double tv[3] = {t[1], t[2], t[3]};
-  double bxt[3];
-  cross3(qh + 1, tv, bxt);
-  w = qh[0] * t[0] + qh[1] * tv[0] + qh[2] * tv[1] + qh[3] * tv[2];
-  for (int j = 0; j < 3; ++j) v[j] = qh[0] * tv[j] - t[0] * qh[1 + j] - bxt[j];
-  return n;
+// L quaternion pairs in structure-of-arrays form, and their relative rotation.
+struct Lanes {
+  real a[kLanes], b0[kLanes], b1[kLanes], b2[kLanes];    // q̂ = p/|p|
+  real tw[kLanes], t0[kLanes], t1[kLanes], t2[kLanes];   // target
+  real inv_norm[kLanes];                                  // 1/|p|
+  real w[kLanes], v0[kLanes], v1[kLanes], v2[kLanes];    // (w, v) = conj(q̂) ⊗ t
+  real s[kLanes], c[kLanes];                              // |v|, |w|
+
+  // Loads quaternions q0 .. q0+n−1 (n <= L); the unused lanes get p = t = identity (angle 0).
+  void load(const real* pred, const real* target, index_t q0, int n) {
+    const real* p = pred + 4 * q0;
+    const real* t = target + 4 * q0;
+    if (n == kLanes) {
+      for (int l = 0; l < kLanes; ++l) {
+        a[l] = p[4 * l];  b0[l] = p[4 * l + 1];  b1[l] = p[4 * l + 2];  b2[l] = p[4 * l + 3];
+        tw[l] = t[4 * l]; t0[l] = t[4 * l + 1]; t1[l] = t[4 * l + 2]; t2[l] = t[4 * l + 3];
+      }
+    } else {
+      for (int l = 0; l < kLanes; ++l) {
+        const bool in = l < n;
+        a[l] = in ? p[4 * l] : 1;       b0[l] = in ? p[4 * l + 1] : 0;
+        b1[l] = in ? p[4 * l + 2] : 0;  b2[l] = in ? p[4 * l + 3] : 0;
+        tw[l] = in ? t[4 * l] : 1;      t0[l] = in ? t[4 * l + 1] : 0;
+        t1[l] = in ? t[4 * l + 2] : 0;  t2[l] = in ? t[4 * l + 3] : 0;
+      }
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      const real n2 = a[l] * a[l] + b0[l] * b0[l] + b1[l] * b1[l] + b2[l] * b2[l];
+      const real inv = real(1) / std::max(kNormFloor, std::sqrt(n2));
+      inv_norm[l] = inv;
+      a[l] *= inv; b0[l] *= inv; b1[l] *= inv; b2[l] *= inv;
+      // w = a·tw + b·tv;  v = a·tv − tw·b − b × tv
+      w[l] = a[l] * tw[l] + b0[l] * t0[l] + b1[l] * t1[l] + b2[l] * t2[l];
+      v0[l] = a[l] * t0[l] - tw[l] * b0[l] - (b1[l] * t2[l] - b2[l] * t1[l]);
+      v1[l] = a[l] * t1[l] - tw[l] * b1[l] - (b2[l] * t0[l] - b0[l] * t2[l]);
+      v2[l] = a[l] * t2[l] - tw[l] * b2[l] - (b0[l] * t1[l] - b1[l] * t0[l]);
+      s[l] = std::sqrt(v0[l] * v0[l] + v1[l] * v1[l] + v2[l] * v2[l]);
+      c[l] = std::abs(w[l]);
+    }
+  }
+};
+
+// Calls body(q0, n) for each block of n <= L quaternions starting at q0, chunks split over threads.
+template <class Body>
+void for_blocks(index_t Q, Body&& body) {
+  const index_t chunks = (Q + kQuatChunk - 1) / kQuatChunk;
+  detail::parallel_for(chunks > 1, chunks, [&](index_t ch) {
+    for (index_t q0 = ch * kQuatChunk, e = std::min(Q, (ch + 1) * kQuatChunk); q0 < e; q0 += kLanes)
+      body(q0, static_cast<int>(std::min<index_t>(kLanes, e - q0)));
+  });
 }
 
 }  // namespace
 
 double geodesic_forward(real* angle, const real* pred, const real* target, index_t Q) {
+  // One partial sum per chunk, kept lane by lane and summed in a fixed order: the total does not
+  // depend on the thread count. (Padding lanes hold the identity, angle 0.)
   const index_t chunks = (Q + kQuatChunk - 1) / kQuatChunk;
-  thread_local std::vector<double> partial;  // reused across calls
+  thread_local std::vector<double> partial;  // [chunks], reused across calls
   partial.assign(static_cast<size_t>(chunks), 0.0);
   double* ps = partial.data();
-  detail::parallel_for(chunks > 1, chunks, [&](index_t c) {
-    double s = 0;
-    for (index_t q = c * kQuatChunk, e = std::min(Q, (c + 1) * kQuatChunk); q < e; ++q) {
-      double qh[4], w, v[3];
-      relative(pred + 4 * q, target + 4 * q, qh, w, v);
-      const double th = 2.0 * std::atan2(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), std::abs(w));
-      if (angle) angle[q] = static_cast<real>(th);
-      s += th;
+  detail::parallel_for(chunks > 1, chunks, [&](index_t ch) {
+    double acc[kLanes] = {};
+    for (index_t q0 = ch * kQuatChunk, e = std::min(Q, (ch + 1) * kQuatChunk); q0 < e; q0 += kLanes) {
+      const int n = static_cast<int>(std::min<index_t>(kLanes, e - q0));
+      Lanes g;
+      g.load(pred, target, q0, n);
+      real th[kLanes];
+      for (int l = 0; l < kLanes; ++l) th[l] = 2 * atan2_nonneg(g.s[l], g.c[l]);
+      for (int l = 0; l < kLanes; ++l) acc[l] += th[l];
+      if (angle)
+        for (int l = 0; l < n; ++l) angle[q0 + l] = th[l];
     }
-    ps[c] = s;
+    double s = 0;
+    for (int l = 0; l < kLanes; ++l) s += acc[l];
+    ps[ch] = s;
   });
   double total = 0;
   for (index_t c = 0; c < chunks; ++c) total += ps[c];
@@ -63,38 +130,57 @@ double geodesic_forward(real* angle, const real* pred, const real* target, index
 }
 
 void geodesic_backward(real* dpred, real* dtarget, real scale, const real* pred, const real* target, index_t Q) {
-  detail::parallel_for(Q > 4096, Q, [&](index_t q) {
-    const real* p = pred + 4 * q;
-    const real* t = target + 4 * q;
-    double qh[4], w, v[3];
-    const double n = relative(p, t, qh, w, v);
-    const double s = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), c = std::abs(w);
-    const double den = s * s + c * c;
-    if (den <= 0) return;  // (next quaternion)
-    // θ = 2 atan2(s, c): dθ/ds = 2c/den, dθ/dc = −2s/den; ds/dv = v/s (taken as 0 at s = 0, where θ
-    // has a kink like |x|; also below kTinyVec), dc/dw = sign(w) (0 at w = 0).
-    const double gw = scale * (-2.0 * s / den) * (w > 0 ? 1.0 : (w < 0 ? -1.0 : 0.0));
-    double gv[3] = {0, 0, 0};
-    if (s > kTinyVec)
-      for (int j = 0; j < 3; ++j) gv[j] = scale * (2.0 * c / den) * v[j] / s;
-    const double tw = t[0], tv[3] = {t[1], t[2], t[3]};
+  for_blocks(Q, [&](index_t q0, int n) {
+    Lanes g;
+    g.load(pred, target, q0, n);
+    real gw[kLanes], g0[kLanes], g1[kLanes], g2[kLanes];  // dL/dw, dL/dv
+    for (int l = 0; l < kLanes; ++l) {
+      // θ = 2 atan2(s, c): dθ/ds = 2c/den, dθ/dc = −2s/den, den = s² + c²; ds/dv = v/s (taken as 0 at
+      // s <= kTiny, where θ has a kink like |x| and v's direction is rounding noise); dc/dw = sign(w).
+      // Written branch-free (each select picks between two finite values) so the loop vectorises: at
+      // den = 0 we have s = 0, so whatever k is, gw and gv are 0.
+      const real s = g.s[l], c = g.c[l], den = s * s + c * c;
+      const real k = scale * 2 / std::max(den, std::numeric_limits<real>::min());
+      const real sgn = static_cast<real>((g.w[l] > 0) - (g.w[l] < 0));
+      gw[l] = -k * s * sgn;
+      const real kv_any = k * c / std::max(s, kTiny);
+      const real kv = s > kTiny ? kv_any : real(0);
+      g0[l] = kv * g.v0[l]; g1[l] = kv * g.v1[l]; g2[l] = kv * g.v2[l];
+    }
     if (dpred) {
-      // Through (w, v) to q̂ = (a, b): dL/da = gw·tw + gv·tv,  dL/db = gw·tv − tw·gv − tv × gv.
-      double tvxgv[3];
-      cross3(tv, gv, tvxgv);
-      double dq[4];
-      dq[0] = gw * tw + gv[0] * tv[0] + gv[1] * tv[1] + gv[2] * tv[2];
-      for (int j = 0; j < 3; ++j) dq[1 + j] = gw * tv[j] - tw * gv[j] - tvxgv[j];
-      // Through the normalisation: dL/dp = (dq − q̂ (q̂·dq)) / |p|.
-      const double dot = qh[0] * dq[0] + qh[1] * dq[1] + qh[2] * dq[2] + qh[3] * dq[3];
-      for (int j = 0; j < 4; ++j) dpred[4 * q + j] += static_cast<real>((dq[j] - qh[j] * dot) / n);
+      real d[4][kLanes];
+      for (int l = 0; l < kLanes; ++l) {
+        const real tw = g.tw[l], t0 = g.t0[l], t1 = g.t1[l], t2 = g.t2[l];
+        // Through (w, v) to q̂ = (a, b): dL/da = gw·tw + gv·tv,  dL/db = gw·tv − tw·gv − tv × gv.
+        const real da = gw[l] * tw + g0[l] * t0 + g1[l] * t1 + g2[l] * t2;
+        const real db0 = gw[l] * t0 - tw * g0[l] - (t1 * g2[l] - t2 * g1[l]);
+        const real db1 = gw[l] * t1 - tw * g1[l] - (t2 * g0[l] - t0 * g2[l]);
+        const real db2 = gw[l] * t2 - tw * g2[l] - (t0 * g1[l] - t1 * g0[l]);
+        // Through the normalisation: dL/dp = (dq − q̂ (q̂·dq)) / |p|.
+        const real dot = g.a[l] * da + g.b0[l] * db0 + g.b1[l] * db1 + g.b2[l] * db2;
+        const real inv = g.inv_norm[l];
+        d[0][l] = (da - g.a[l] * dot) * inv;
+        d[1][l] = (db0 - g.b0[l] * dot) * inv;
+        d[2][l] = (db1 - g.b1[l] * dot) * inv;
+        d[3][l] = (db2 - g.b2[l] * dot) * inv;
+      }
+      real* o = dpred + 4 * q0;
+      for (int l = 0; l < n; ++l)
+        for (int j = 0; j < 4; ++j) o[4 * l + j] += d[j][l];
     }
     if (dtarget) {
-      // dL/dtw = gw·a − gv·b,  dL/dtv = gw·b + a·gv − gv × b.
-      double gvxb[3];
-      cross3(gv, qh + 1, gvxb);
-      dtarget[4 * q] += static_cast<real>(gw * qh[0] - (gv[0] * qh[1] + gv[1] * qh[2] + gv[2] * qh[3]));
-      for (int j = 0; j < 3; ++j) dtarget[4 * q + 1 + j] += static_cast<real>(gw * qh[1 + j] + qh[0] * gv[j] - gvxb[j]);
+      real d[4][kLanes];
+      for (int l = 0; l < kLanes; ++l) {
+        const real a = g.a[l], b0 = g.b0[l], b1 = g.b1[l], b2 = g.b2[l];
+        // dL/dtw = gw·a − gv·b,  dL/dtv = gw·b + a·gv − gv × b.
+        d[0][l] = gw[l] * a - (g0[l] * b0 + g1[l] * b1 + g2[l] * b2);
+        d[1][l] = gw[l] * b0 + a * g0[l] - (g1[l] * b2 - g2[l] * b1);
+        d[2][l] = gw[l] * b1 + a * g1[l] - (g2[l] * b0 - g0[l] * b2);
+        d[3][l] = gw[l] * b2 + a * g2[l] - (g0[l] * b1 - g1[l] * b0);
+      }
+      real* o = dtarget + 4 * q0;
+      for (int l = 0; l < n; ++l)
+        for (int j = 0; j < 4; ++j) o[4 * l + j] += d[j][l];
     }
   });
 }

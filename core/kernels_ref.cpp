@@ -346,12 +346,12 @@ void geodesic_backward_ref(real* dpred, real* dtarget, real scale, const real* p
     normalized_conj(pred + 4 * q, qc, norm);
     for (int j = 0; j < 4; ++j) t[j] = target[4 * q + j];
     hamilton(qc, t, r);
-    // dθ/dr for θ = 2 atan2(|v|, |w|): w-part −2|v| sign(w)/|r|², v-part 2|w| v/(|v| |r|²) (0 at |v| <= 1e-12).
+    // dθ/dr for θ = 2 atan2(|v|, |w|): w-part −2|v| sign(w)/|r|², v-part 2|w| v/(|v| |r|²) (0 at |v| <= kGeodesicTinyVec).
     const double s = std::sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3]), c = std::abs(r[0]), den = s * s + c * c;
     if (den <= 0) continue;
     double dr[4];
     dr[0] = -2.0 * s / den * (r[0] > 0 ? 1.0 : r[0] < 0 ? -1.0 : 0.0);
-    for (int j = 1; j < 4; ++j) dr[j] = s > 1e-12 ? 2.0 * c / den * r[j] / s : 0.0;  // as the fast kernel
+    for (int j = 1; j < 4; ++j) dr[j] = s > kGeodesicTinyVec ? 2.0 * c / den * r[j] / s : 0.0;  // as the fast kernel
     // r = conj(q̂) ⊗ t is bilinear: ∂r/∂t_j = conj(q̂) ⊗ e_j and ∂r/∂conj(q̂)_j = e_j ⊗ t.
     double dqc[4], dt[4];
     for (int j = 0; j < 4; ++j) {

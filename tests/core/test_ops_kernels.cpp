@@ -286,6 +286,29 @@ TEST_CASE("kernels: GRU forward and backward through time match the reference", 
   CHECK(rel_err(dbhh0, dbhh1) < 1e-4);
 }
 
+TEST_CASE("kernels: geodesic angle is accurate to float rounding over the whole range [0, pi]", "[kernels]") {
+  // pred = a scaled identity, target = a rotation by a known angle about a varying axis. The fast
+  // kernel's own atan2 (range reduction at tan(pi/8) and at s = c) must hold every angle to a few
+  // float ulps, on both sides of each reduction and at the ends.
+  const index_t Q = 20001;
+  Vec p(static_cast<size_t>(4 * Q)), t(static_cast<size_t>(4 * Q)), a = zeros(Q);
+  std::vector<double> want(static_cast<size_t>(Q));
+  const double pi = 3.14159265358979323846;
+  for (index_t q = 0; q < Q; ++q) {
+    const double th = pi * double(q) / double(Q - 1);
+    const double ax[3] = {std::cos(0.7 * q), std::sin(0.7 * q) * std::cos(1.3 * q), std::sin(0.7 * q) * std::sin(1.3 * q)};
+    p[4 * q] = real(1.7);
+    p[4 * q + 1] = p[4 * q + 2] = p[4 * q + 3] = 0;
+    t[4 * q] = static_cast<real>(std::cos(th / 2));
+    for (int j = 0; j < 3; ++j) t[4 * q + 1 + j] = static_cast<real>(std::sin(th / 2) * ax[j]);
+    want[static_cast<size_t>(q)] = th;
+  }
+  k::geodesic_forward(a.data(), p.data(), t.data(), Q);
+  double worst = 0;
+  for (index_t q = 0; q < Q; ++q) worst = std::max(worst, std::abs(double(a[q]) - want[static_cast<size_t>(q)]));
+  CHECK(worst < 1e-6);  // the float target itself is only good to ~2e-7 rad
+}
+
 TEST_CASE("kernels: geodesic forward and backward match the reference", "[kernels]") {
   const index_t Q = 5000;
   Vec p = randn_vec(4 * Q, gen()), t = randn_vec(4 * Q, gen());
