@@ -36,7 +36,7 @@ constexpr index_t kGroups = 16;   // batch groups for weight-gradient partials (
 constexpr int kMaxNV = 6;         // vectors per register tile (6 × 16 = 96 columns)
 
 // Per-thread scratch that only grows: no allocation in the steady state.
-thread_local Buffer tl_pad, tl_acc, tl_wpack, tl_partial, tl_dpack;
+thread_local Buffer tl_pad, tl_wpack, tl_partial, tl_dpack;
 float* grow(Buffer& b, index_t n) {
   if (b.size() < n) b = Buffer(n);
   return b.data();
@@ -210,12 +210,12 @@ void direct_conv(float* out, const float* in, const float* wp, const float* bias
 // L1-resident run. Read in place they are H·W floats apart — a multiple of 4 KiB at the U-Net's
 // sizes — and the 8 streams fought over the same L1 sets: the kernel ran at half the speed.
 // (Channel c, row r of the band starts at d0 + c·cstride + r·rstride.) The same read also sums the
-// bias gradient: bacc [COB, 16] per-lane sums, added to in (row, vector) order.
+// bias gradient: bacc[c] += the band's sum for channel c (16 lane sums, then reduced).
 template <int COB>
 void dw_pack(float* dpk, const float* d0, index_t cstride, index_t rstride, index_t nrows, index_t nvt,
              __mmask16 tail, float* bacc) {
   __m512 bsum[COB];
-  for (int c = 0; c < COB; ++c) bsum[c] = _mm512_loadu_ps(bacc + 16 * c);
+  for (int c = 0; c < COB; ++c) bsum[c] = _mm512_setzero_ps();
   for (index_t r = 0; r < nrows; ++r)
     for (index_t j = 0; j < nvt; ++j)
       for (int c = 0; c < COB; ++c) {
@@ -224,13 +224,15 @@ void dw_pack(float* dpk, const float* d0, index_t cstride, index_t rstride, inde
         _mm512_store_ps(dpk + ((r * nvt + j) * COB + c) * 16, v);
         bsum[c] = _mm512_add_ps(bsum[c], v);
       }
-  for (int c = 0; c < COB; ++c) _mm512_storeu_ps(bacc + 16 * c, bsum[c]);
+  for (int c = 0; c < COB; ++c) bacc[c] += _mm512_reduce_add_ps(bsum[c]);
 }
 
-// acc (per-lane partial sums, layout [Co, Ci, KH, KW, 16]) for COB channels, one (ci, kh) input row:
-// += Σ over the band's rows and column vectors of dout[co] · x shifted by kw. Both operands are
-// loaded into registers once (keep_in_register): folded into the FMAs, each dout vector would be
-// loaded KW times and the tile would be load-bound.
+// acc (layout [Co, Ci, KH, KW]) for COB channels, one (ci, kh) input row: += Σ over the band's rows
+// and column vectors of dout[co] · x shifted by kw, summed per lane in registers and reduced once at
+// the end. (Per-lane sums kept in memory instead, [Co·Ci·KH·KW, 16], are 16× larger — 1.3 MB for
+// 64→64 k5, more than this CPU's L2 — and the read-modify-write of them bounded the kernel.) Both
+// operands are loaded into registers once (keep_in_register): folded into the FMAs, each dout vector
+// would be loaded KW times and the tile would be load-bound.
 template <int COB, int KW>
 inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t xrs, const float* dpk, index_t nrows,
                     index_t nvt) {
@@ -254,37 +256,38 @@ inline void dw_pass(float* accp, index_t cstride, const float* xr0, index_t xrs,
     }
   }
   for (int c = 0; c < COB; ++c)
-    for (int k = 0; k < KW; ++k) {
-      float* p = accp + c * cstride + 16 * k;
-      _mm512_storeu_ps(p, _mm512_add_ps(_mm512_loadu_ps(p), a[c][k]));
-    }
+    for (int k = 0; k < KW; ++k) accp[c * cstride + k] += _mm512_reduce_add_ps(a[c][k]);
 }
 
 // One band of nrows output rows: for each block of COB output channels (its packed dout stays in L1),
 // every (ci, kh) row of the padded input band streams past the same register tile.
 // Padded input channel ci, row r: xp + ci·xcs + r·xrs; dout channel co, band row r: d0 + co·dc + r·dr.
-// acc [Co·Ci·KH·KW + Co, 16]: the weight taps' per-lane sums, then the bias's.
+// acc [Co·Ci·KH·KW + Co]: the weight taps' sums, then the bias's.
 template <int KW>
 void dw_band(float* acc, index_t Ci, index_t KH, index_t Co, const float* xp, index_t xcs, index_t xrs,
              const float* d0, index_t dc, index_t dr, index_t W, index_t nrows, __mmask16 tail, float* dpk) {
   constexpr int COB = KW == 1 ? 16 : KW == 3 ? 8 : KW == 5 ? 4 : 3;
-  const index_t cstride = Ci * KH * KW * 16, nvt = (W + 15) / 16;
+  const index_t cstride = Ci * KH * KW, nvt = (W + 15) / 16;
   auto channels = [&](auto cob, index_t co0) {
     constexpr int B = decltype(cob)::value;
-    dw_pack<B>(dpk, d0 + co0 * dc, dc, dr, nrows, nvt, tail, acc + (Co * cstride / 16 + co0) * 16);
+    dw_pack<B>(dpk, d0 + co0 * dc, dc, dr, nrows, nvt, tail, acc + Co * cstride + co0);
     for (index_t ci = 0; ci < Ci; ++ci)
       for (index_t kh = 0; kh < KH; ++kh)
-        dw_pass<B, KW>(acc + co0 * cstride + (ci * KH + kh) * KW * 16, cstride, xp + ci * xcs + kh * xrs, xrs, dpk,
+        dw_pass<B, KW>(acc + co0 * cstride + (ci * KH + kh) * KW, cstride, xp + ci * xcs + kh * xrs, xrs, dpk,
                        nrows, nvt);
   };
   index_t co0 = 0;
   for (; co0 + COB <= Co; co0 += COB) channels(std::integral_constant<int, COB>{}, co0);
+  // The rest in blocks of 8, 4, 2, 1 (each smaller than COB), not one channel at a time.
+  if constexpr (COB > 8) for (; co0 + 8 <= Co; co0 += 8) channels(std::integral_constant<int, 8>{}, co0);
+  if constexpr (COB > 4) for (; co0 + 4 <= Co; co0 += 4) channels(std::integral_constant<int, 4>{}, co0);
+  if constexpr (COB > 2) for (; co0 + 2 <= Co; co0 += 2) channels(std::integral_constant<int, 2>{}, co0);
   for (; co0 < Co; ++co0) channels(std::integral_constant<int, 1>{}, co0);
 }
 
 // dweight [Co, Ci, KH, KW] += Σ_n dout[n] ⋆ x[n], and dbias [Co] (may be nullptr) += Σ_n Σ_p dout[n]
-// (summed as dout is packed): per batch group one per-lane accumulator, reduced to a group partial;
-// partials added in group order. x_padded (1-d only, else nullptr): x already padded as [N, Ci, Wp]
+// (summed as dout is packed): per batch group one partial, [Co·Ci·KH·KW + Co]; partials added in
+// group order. x_padded (1-d only, else nullptr): x already padded as [N, Ci, Wp]
 // (see direct_conv_k), read in place.
 void direct_dweight(float* dweight, float* dbias, const float* dout, const float* x, index_t N, index_t Ci, index_t Co,
                     index_t H, index_t W, int KH, int KW, int ph, int pw, const float* x_padded = nullptr) {
@@ -295,8 +298,8 @@ void direct_dweight(float* dweight, float* dbias, const float* dout, const float
   const __mmask16 tail = tail_mask(W);
   float* partial = grow(tl_partial, G * WL);
   detail::parallel_for(G > 1, G, [&](index_t gi) {
-    float* acc = grow(tl_acc, WL * 16);
-    std::memset(acc, 0, sizeof(float) * static_cast<size_t>(WL * 16));
+    float* acc = partial + gi * WL;
+    std::memset(acc, 0, sizeof(float) * static_cast<size_t>(WL));
     const index_t n0 = gi * N / G, n1 = (gi + 1) * N / G;
     // xcs, xrs: channel and row strides of the padded input xp.
     const auto band = [&](const float* xp, index_t xcs, index_t xrs, const float* d0, index_t dc, index_t dr,
@@ -334,8 +337,6 @@ void direct_dweight(float* dweight, float* dbias, const float* dout, const float
           band(xp, rows * Wp, Wp, dout + n * Co * plane + oh0 * W, plane, W, nrows);
         }
     }
-    float* pg = partial + gi * WL;
-    for (index_t i = 0; i < WL; ++i) pg[i] = _mm512_reduce_add_ps(_mm512_loadu_ps(acc + 16 * i));
   });
   detail::parallel_for(G * WL > detail::kParallelMin, WL, [&](index_t i) {
     float* d = i < WK ? dweight + i : dbias ? dbias + (i - WK) : nullptr;
