@@ -8,17 +8,11 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/fastmath.h"
 #include "core/kernels.h"
 #include "core/ops_util.h"
 
 namespace choreo::kernels {
-namespace {
-inline real sigm(real x) {
-  if (x >= 0) return real(1) / (real(1) + std::exp(-x));
-  const real e = std::exp(x);
-  return e / (real(1) + e);
-}
-}  // namespace
 
 void gru_forward(real* out, real* cache, const real* inp, const real* h0, const real* w_ih, const real* w_hh,
                  const real* b_ih, const real* b_hh, index_t N, index_t T, index_t I, index_t Hd) {
@@ -38,10 +32,10 @@ void gru_forward(real* out, real* cache, const real* inp, const real* h0, const 
       real* o = out + (n * T + t) * Hd;
       real* c = cache ? cache + (n * T + t) * 4 * Hd : nullptr;
       for (index_t j = 0; j < Hd; ++j) {
-        const real r = sigm(a[j] + b[j]);
-        const real z = sigm(a[Hd + j] + b[Hd + j]);
+        const real r = fast::sigmoid(a[j] + b[j]);
+        const real z = fast::sigmoid(a[Hd + j] + b[Hd + j]);
         const real ghn = b[2 * Hd + j];
-        const real nn = std::tanh(a[2 * Hd + j] + r * ghn);
+        const real nn = fast::tanh(a[2 * Hd + j] + r * ghn);
         const real hv = (real(1) - z) * nn + z * hn[j];
         hn[j] = hv;
         o[j] = hv;

@@ -13,9 +13,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <vector>
 
+#include "core/fastmath.h"
 #include "core/kernels.h"
 #include "core/ops_util.h"
 
@@ -26,26 +26,6 @@ constexpr int kLanes = 16;             // one AVX-512 register of floats
 constexpr index_t kQuatChunk = 2048;   // fixed work/partial-sum chunk (a multiple of kLanes, not per thread)
 constexpr real kNormFloor = real(1e-12);  // a zero-length pred is treated as this long
 constexpr real kTiny = static_cast<real>(kGeodesicTinyVec);
-
-// atan2(y, x) for y, x >= 0, in [0, π/2]. In float: the ratio r = min/max in [0, 1] is reduced to
-// |u| <= tan(π/8) by atan(r) = π/4 + atan((r − 1)/(r + 1)), then atan(u) = u + u·z·P(z), z = u², with
-// P's coefficients fitted (iteratively reweighted least squares for the minimax relative error) by
-// this project: relative error 2.1e-8 before rounding, below float's 6e-8. Branch-free, so a loop
-// over lanes vectorises. The double build (gradient checks) uses the library's atan2.
-inline real atan2_nonneg(real y, real x) {
-  if constexpr (std::is_same_v<real, double>) {
-    return std::atan2(y, x);
-  } else {
-    const float hi = std::max(y, x), lo = std::min(y, x);
-    const float r = hi > 0.0f ? lo / hi : 0.0f;
-    const bool big = r > 0.41421356f;  // tan(π/8)
-    const float u = big ? (r - 1.0f) / (r + 1.0f) : r;
-    const float z = u * u;
-    const float p = -0.33332955f + z * (0.19977926f + z * (-0.13879850f + z * 0.080603078f));
-    const float at = u + u * z * p + (big ? 0.78539816f : 0.0f);
-    return y > x ? 1.57079633f - at : at;
-  }
-}
 
 // L quaternion pairs in structure-of-arrays form, and their relative rotation.
 struct Lanes {
@@ -115,7 +95,7 @@ double geodesic_forward(real* angle, const real* pred, const real* target, index
       Lanes g;
       g.load(pred, target, q0, n);
       real th[kLanes];
-      for (int l = 0; l < kLanes; ++l) th[l] = 2 * atan2_nonneg(g.s[l], g.c[l]);
+      for (int l = 0; l < kLanes; ++l) th[l] = 2 * fast::atan2_nonneg(g.s[l], g.c[l]);
       for (int l = 0; l < kLanes; ++l) acc[l] += th[l];
       if (angle)
         for (int l = 0; l < n; ++l) angle[q0 + l] = th[l];

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/autograd.h"
+#include "core/fastmath.h"
 #include "core/ops.h"
 #include "core/ops_util.h"
 
@@ -171,17 +172,11 @@ Tensor relu(const Tensor& a) {
                [](real x, real) { return x > 0 ? real(1) : real(0); });
 }
 Tensor sigmoid(const Tensor& a) {
-  // Split by sign so exp never overflows.
-  return unary("sigmoid", a,
-               [](real x) {
-                 if (x >= 0) return real(1) / (real(1) + std::exp(-x));
-                 const real e = std::exp(x);
-                 return e / (real(1) + e);
-               },
-               [](real, real y) { return y * (real(1) - y); });
+  // core/fastmath.h: vectorisable, split by sign so exp never overflows; the GRU kernel uses the same.
+  return unary("sigmoid", a, [](real x) { return fast::sigmoid(x); }, [](real, real y) { return y * (real(1) - y); });
 }
 Tensor tanh(const Tensor& a) {
-  return unary("tanh", a, [](real x) { return std::tanh(x); }, [](real, real y) { return real(1) - y * y; });
+  return unary("tanh", a, [](real x) { return fast::tanh(x); }, [](real, real y) { return real(1) - y * y; });
 }
 Tensor exp(const Tensor& a) {
   return unary("exp", a, [](real x) { return std::exp(x); }, [](real, real y) { return y; });
