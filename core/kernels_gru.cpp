@@ -13,6 +13,32 @@
 #include "core/ops_util.h"
 
 namespace choreo::kernels {
+namespace {
+// One step's gates for one sample: a = gi row [3Hd], b = gh row [3Hd]; h [Hd] is updated in place
+// and copied to o [Hd]; Keep: cache [4Hd] gets (r, z, n, gh_n), what the backward needs. A function
+// of its own with __restrict pointers and no branch inside, so the loop vectorises (without them the
+// compiler gives up on the run-time overlap checks and runs libm-free but scalar code).
+template <bool Keep>
+void gru_gates(const real* __restrict a, const real* __restrict b, real* __restrict h, real* __restrict o,
+               real* __restrict cache, index_t Hd) {
+  for (index_t j = 0; j < Hd; ++j) {
+    const real r = fast::sigmoid(a[j] + b[j]);
+    const real z = fast::sigmoid(a[Hd + j] + b[Hd + j]);
+    const real ghn = b[2 * Hd + j];
+    const real nn = fast::tanh(a[2 * Hd + j] + r * ghn);
+    const real hv = (real(1) - z) * nn + z * h[j];
+    h[j] = hv;
+    o[j] = hv;
+    if constexpr (Keep) {
+      cache[j] = r;
+      cache[Hd + j] = z;
+      cache[2 * Hd + j] = nn;
+      cache[3 * Hd + j] = ghn;
+    }
+  }
+}
+}  // namespace
+
 
 void gru_forward(real* out, real* cache, const real* inp, const real* h0, const real* w_ih, const real* w_hh,
                  const real* b_ih, const real* b_hh, index_t N, index_t T, index_t I, index_t Hd) {
@@ -30,22 +56,8 @@ void gru_forward(real* out, real* cache, const real* inp, const real* h0, const 
       const real* b = gh.data() + n * G;
       real* hn = h.data() + n * Hd;
       real* o = out + (n * T + t) * Hd;
-      real* c = cache ? cache + (n * T + t) * 4 * Hd : nullptr;
-      for (index_t j = 0; j < Hd; ++j) {
-        const real r = fast::sigmoid(a[j] + b[j]);
-        const real z = fast::sigmoid(a[Hd + j] + b[Hd + j]);
-        const real ghn = b[2 * Hd + j];
-        const real nn = fast::tanh(a[2 * Hd + j] + r * ghn);
-        const real hv = (real(1) - z) * nn + z * hn[j];
-        hn[j] = hv;
-        o[j] = hv;
-        if (c) {
-          c[j] = r;
-          c[Hd + j] = z;
-          c[2 * Hd + j] = nn;
-          c[3 * Hd + j] = ghn;
-        }
-      }
+      if (cache) gru_gates<true>(a, b, hn, o, cache + (n * T + t) * 4 * Hd, Hd);
+      else gru_gates<false>(a, b, hn, o, nullptr, Hd);
     });
   }
 }
