@@ -388,11 +388,69 @@ inline index_t window_argmax(const real* x, index_t W, index_t oh, index_t ow, i
 }
 }  // namespace
 
+// k = s = 2, the U-Net's pooling: windows do not overlap, so each output row reads two input rows
+// and each input element gets the gradient of at most one window. The four candidates are compared
+// with the same rule in the same order as window_argmax, written as selects so the loops vectorise.
+namespace {
+// The window-order rule: candidate v (window position vi) replaces the best so far if larger, or if
+// it is the first NaN.
+// (The position is kept as a real, not an int, so every lane of the vectorised loop is one width.)
+inline void take(real v, real vi, real& bv, real& bi) {
+  const bool t = v > bv || (v != v && bv == bv);
+  bv = t ? v : bv;
+  bi = t ? vi : bi;
+}
+void pool2_row_forward(real* __restrict o, const real* __restrict x0, const real* __restrict x1, index_t Wo) {
+  for (index_t ow = 0; ow < Wo; ++ow) {
+    real bv = x0[2 * ow], bi = 0;
+    take(x0[2 * ow + 1], 1, bv, bi);
+    take(x1[2 * ow], 2, bv, bi);
+    take(x1[2 * ow + 1], 3, bv, bi);
+    o[ow] = bv;
+  }
+}
+void pool2_row_backward(real* __restrict dx0, real* __restrict dx1, const real* __restrict d,
+                        const real* __restrict x0, const real* __restrict x1, index_t Wo) {
+  // Two loops per chunk of outputs: the first picks each window's gradient per position into
+  // contiguous arrays, the second adds them in (every element, three of the four with 0). In one
+  // loop the compiler turns the adds into conditional stores, which do not vectorise at stride 2.
+  constexpr index_t kChunk = 64;
+  real g0[kChunk], g1[kChunk], g2[kChunk], g3[kChunk];  // [chunk] per window position
+  for (index_t c0 = 0; c0 < Wo; c0 += kChunk) {
+    const index_t n = std::min(kChunk, Wo - c0);
+    for (index_t i = 0; i < n; ++i) {
+      const index_t ow = c0 + i;
+      real bv = x0[2 * ow], bi = 0;
+      take(x0[2 * ow + 1], 1, bv, bi);
+      take(x1[2 * ow], 2, bv, bi);
+      take(x1[2 * ow + 1], 3, bv, bi);
+      const real g = d[ow];
+      g0[i] = bi == 0 ? g : real(0);
+      g1[i] = bi == 1 ? g : real(0);
+      g2[i] = bi == 2 ? g : real(0);
+      g3[i] = bi == 3 ? g : real(0);
+    }
+    real* __restrict y0 = dx0 + 2 * c0;
+    real* __restrict y1 = dx1 + 2 * c0;
+    for (index_t i = 0; i < n; ++i) {
+      y0[2 * i] += g0[i];
+      y0[2 * i + 1] += g1[i];
+      y1[2 * i] += g2[i];
+      y1[2 * i + 1] += g3[i];
+    }
+  }
+}
+}  // namespace
+
 void max_pool2d_forward(real* out, const real* inp, index_t N, index_t C, index_t H, index_t W, int k, int s) {
   const index_t Ho = (H - k) / s + 1, Wo = (W - k) / s + 1;
   detail::parallel_for(N * C > 1 && N * C * H * W > detail::kParallelMin, N * C, [&](index_t pl) {
     const real* x = inp + pl * H * W;
     real* o = out + pl * Ho * Wo;
+    if (k == 2 && s == 2) {
+      for (index_t oh = 0; oh < Ho; ++oh) pool2_row_forward(o + oh * Wo, x + 2 * oh * W, x + (2 * oh + 1) * W, Wo);
+      return;
+    }
     for (index_t oh = 0; oh < Ho; ++oh)
       for (index_t ow = 0; ow < Wo; ++ow) o[oh * Wo + ow] = x[window_argmax(x, W, oh, ow, k, s)];
   });
@@ -405,6 +463,12 @@ void max_pool2d_backward(real* dinp, const real* dout, const real* inp, index_t 
     const real* x = inp + pl * H * W;
     const real* d = dout + pl * Ho * Wo;
     real* dx = dinp + pl * H * W;
+    if (k == 2 && s == 2) {
+      for (index_t oh = 0; oh < Ho; ++oh)
+        pool2_row_backward(dx + 2 * oh * W, dx + (2 * oh + 1) * W, d + oh * Wo, x + 2 * oh * W, x + (2 * oh + 1) * W,
+                           Wo);
+      return;
+    }
     for (index_t oh = 0; oh < Ho; ++oh)
       for (index_t ow = 0; ow < Wo; ++ow) dx[window_argmax(x, W, oh, ow, k, s)] += d[oh * Wo + ow];
   });

@@ -208,12 +208,14 @@ void max_pool2d_backward_ref(real* dinp, const real* dout, const real* inp, inde
   for (index_t p = 0; p < N * C; ++p)
     for (index_t oh = 0; oh < Ho; ++oh)
       for (index_t ow = 0; ow < Wo; ++ow) {
-        // The first position (row-major in the window) holding the maximum takes the gradient.
+        // The first position (row-major in the window) holding the maximum takes the gradient; a NaN
+        // is the maximum (the forward gives NaN), so the first NaN takes it if there is one.
         index_t best = -1;
         for (int i = 0; i < k; ++i)
           for (int j = 0; j < k; ++j) {
             const index_t idx = (p * H + oh * s + i) * W + ow * s + j;
-            if (best < 0 || inp[idx] > inp[best]) best = idx;
+            const bool first_nan = std::isnan(inp[idx]) && (best < 0 || !std::isnan(inp[best]));
+            if (best < 0 || inp[idx] > inp[best] || first_nan) best = idx;
           }
         dinp[best] += dout[(p * Ho + oh) * Wo + ow];
       }

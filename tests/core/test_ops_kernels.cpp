@@ -260,6 +260,36 @@ TEST_CASE("kernels: max_pool2d matches the reference, including ties", "[kernels
     }
 }
 
+TEST_CASE("kernels: max_pool2d 2x2 picks the first maximum and the first NaN of each window, like the reference", "[kernels]") {
+  // The k = s = 2 fast path compares with selects; every window here holds a tie or NaN pattern.
+  const index_t N = 1, C = 3, H = 8, W = 2 * 70 + 1;  // more than one 64-output chunk, odd width
+  const real nan = std::numeric_limits<real>::quiet_NaN();
+  Vec x = randn_vec(N * C * H * W, gen());
+  const index_t Ho = H / 2, Wo = W / 2;
+  for (index_t pl = 0; pl < N * C; ++pl)
+    for (index_t oh = 0; oh < Ho; ++oh)
+      for (index_t ow = 0; ow < Wo; ++ow) {
+        real* w0 = x.data() + (pl * H + 2 * oh) * W + 2 * ow;
+        real* w1 = w0 + W;
+        switch ((ow + oh + pl) % 6) {
+          case 0: w0[0] = w0[1] = w1[0] = w1[1] = 2.0f; break;  // all equal: position 0
+          case 1: w0[1] = w1[1] = 3.0f; w0[0] = w1[0] = -1.0f; break;  // tie at 1 and 3: position 1
+          case 2: w1[0] = nan; break;                            // a NaN wins
+          case 3: w1[0] = nan; w1[1] = nan; break;               // the first NaN wins
+          case 4: w0[0] = 5.0f; w1[1] = 5.0f; break;             // tie at 0 and 3: position 0
+          default: break;                                        // random values
+        }
+      }
+  Vec y0 = zeros(N * C * Ho * Wo), y1 = y0, dy = randn_vec(N * C * Ho * Wo, gen());
+  k::max_pool2d_forward(y0.data(), x.data(), N, C, H, W, 2, 2);
+  k::max_pool2d_forward_ref(y1.data(), x.data(), N, C, H, W, 2, 2);
+  CHECK(std::memcmp(y0.data(), y1.data(), y0.size() * sizeof(real)) == 0);  // NaNs compared as bits
+  Vec dx0 = prefilled(N * C * H * W), dx1 = dx0;
+  k::max_pool2d_backward(dx0.data(), dy.data(), x.data(), N, C, H, W, 2, 2);
+  k::max_pool2d_backward_ref(dx1.data(), dy.data(), x.data(), N, C, H, W, 2, 2);
+  CHECK(dx0 == dx1);  // each element gets at most one window's gradient: exact
+}
+
 TEST_CASE("kernels: GRU forward and backward through time match the reference", "[kernels]") {
   const index_t N = 4, T = 25, I = 30, Hd = 16, G = 3 * Hd;
   Vec x = randn_vec(N * T * I, gen()), h0 = randn_vec(N * Hd, gen(), 0.5f);
