@@ -42,6 +42,19 @@ float* grow(Buffer& b, index_t n) {
   return b.data();
 }
 
+// dst [cols, rows] = src [rows, cols] transposed, in 16 × 16 tiles: a plain loop writes with a stride
+// of `rows` floats, and for the frame coders' 256 → 256 k5 weights the lines it writes do not stay in
+// L1 — at batch 1 that made packing the weights 8 % of an inference.
+void transpose_tiled(float* dst, const float* src, index_t rows, index_t cols) {
+  constexpr index_t kTile = 16;
+  for (index_t r0 = 0; r0 < rows; r0 += kTile)
+    for (index_t c0 = 0; c0 < cols; c0 += kTile) {
+      const index_t r1 = std::min(rows, r0 + kTile), c1 = std::min(cols, c0 + kTile);
+      for (index_t c = c0; c < c1; ++c)
+        for (index_t r = r0; r < r1; ++r) dst[c * rows + r] = src[r * cols + c];
+    }
+}
+
 // Loads a vector once into a register: without this, GCC folds the load into every FMA that uses
 // it (one memory operand per FMA), which makes the tile load-bound instead of FMA-bound.
 inline void keep_in_register(__m512& v) { asm volatile("" : "+v"(v)); }
@@ -389,10 +402,8 @@ void conv_direct_forward(real* out, const real* inp, const real* weight, const r
 #if CHOREO_HAVE_DIRECT
   if (inp_padded && g.H != 1) throw std::logic_error("conv_direct_forward: a padded input is 1-d only");
   const index_t KK = g.KH * g.KW;
-  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // [Ci, KH, KW, Co]
-  for (index_t co = 0; co < g.Co; ++co)
-    for (index_t ci = 0; ci < g.Ci; ++ci)
-      for (index_t k = 0; k < KK; ++k) wp[(ci * KK + k) * g.Co + co] = weight[(co * g.Ci + ci) * KK + k];
+  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // [Ci, KH, KW, Co]: weight [Co, Ci·KH·KW] transposed
+  transpose_tiled(wp, weight, g.Co, g.Ci * KK);
   direct_conv(out, inp, wp, bias, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
               g.pw, false, relu, inp_padded);
 #else
