@@ -42,19 +42,6 @@ float* grow(Buffer& b, index_t n) {
   return b.data();
 }
 
-// dst [cols, rows] = src [rows, cols] transposed, in 16 × 16 tiles: a plain loop writes with a stride
-// of `rows` floats, and for the frame coders' 256 → 256 k5 weights the lines it writes do not stay in
-// L1 — at batch 1 that made packing the weights 8 % of an inference.
-void transpose_tiled(float* dst, const float* src, index_t rows, index_t cols) {
-  constexpr index_t kTile = 16;
-  for (index_t r0 = 0; r0 < rows; r0 += kTile)
-    for (index_t c0 = 0; c0 < cols; c0 += kTile) {
-      const index_t r1 = std::min(rows, r0 + kTile), c1 = std::min(cols, c0 + kTile);
-      for (index_t c = c0; c < c1; ++c)
-        for (index_t r = r0; r < r1; ++r) dst[c * rows + r] = src[r * cols + c];
-    }
-}
-
 // Loads a vector once into a register: without this, GCC folds the load into every FMA that uses
 // it (one memory operand per FMA), which makes the tile load-bound instead of FMA-bound.
 inline void keep_in_register(__m512& v) { asm volatile("" : "+v"(v)); }
@@ -95,16 +82,16 @@ void pad_samples(const float* x, index_t C, index_t W, index_t rows, int pw, ind
 }
 
 // ---- forward tile: out[co0 .. co0+COB)[row][w0 .. w0+16·NV) -----------------------------------------
-// xr0: padded band at column w0, local row `lo` of the output band; wp: weights packed
-// [Ci, KH, KW, Co]. Taps are summed in (ci, kh, kw) order onto the bias (or onto out when accumulating);
-// relu applies max(·, 0) as the tile is stored (a fused ReLU costs no pass over memory of its own).
+// xr0: padded band at column w0, local row `lo` of the output band; wb: this block's weights, packed
+// [Ci, KH, KW, COB] (see pack_blocked). Taps are summed in (ci, kh, kw) order onto the bias (or onto
+// out when accumulating); relu applies max(·, 0) as the tile is stored (a fused ReLU costs no pass
+// over memory of its own).
 // KHC/KWC: the kernel size when known at compile time (0: use KH/KW) — a fixed size lets GCC unroll
 // the taps and keep all COB·NV accumulators in registers across them (with runtime loops it spilled
 // part of the tile at every kernel row).
 template <int COB, int NV, int KHC, int KWC>
-inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH_, int KW_, const float* wp,
-                     index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias,
-                     bool accumulate, bool relu) {
+inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH_, int KW_, const float* wb,
+                     float* out, index_t oplane, __mmask16 tail, const float* bias, bool accumulate, bool relu) {
   __m512 acc[COB][NV];
   for (int c = 0; c < COB; ++c)
     for (int j = 0; j < NV; ++j) {
@@ -112,14 +99,14 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
         const float* o = out + c * oplane + 16 * j;
         acc[c][j] = j == NV - 1 ? _mm512_maskz_loadu_ps(tail, o) : _mm512_loadu_ps(o);
       } else {
-        acc[c][j] = _mm512_set1_ps(bias ? bias[co0 + c] : 0.0f);
+        acc[c][j] = _mm512_set1_ps(bias ? bias[c] : 0.0f);
       }
     }
   const int KH = KHC ? KHC : KH_, KW = KWC ? KWC : KW_;
   for (index_t ci = 0; ci < Ci; ++ci)
     for (int kh = 0; kh < KH; ++kh) {
       const float* xr = xr0 + (ci * rows + kh) * Wp;
-      const float* wk = wp + (ci * KH + kh) * KW * Co + co0;
+      const float* wk = wb + (ci * KH + kh) * KW * COB;
       for (int kw = 0; kw < KW; ++kw) {
         __m512 xv[NV];
         for (int j = 0; j < NV; ++j) {
@@ -127,7 +114,7 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
           keep_in_register(xv[j]);
         }
         for (int c = 0; c < COB; ++c) {
-          const __m512 b = _mm512_set1_ps(wk[kw * Co + c]);
+          const __m512 b = _mm512_set1_ps(wk[kw * COB + c]);
           for (int j = 0; j < NV; ++j) acc[c][j] = _mm512_fmadd_ps(xv[j], b, acc[c][j]);
         }
       }
@@ -143,12 +130,13 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
     }
 }
 
+// Not inlined: inside the sweep loops of direct_conv_k GCC spilled an accumulator to the stack
+// (a load and store on every tap, −25 %); as a function of its own the tile gets all 32 registers.
 template <int COB, int KHC, int KWC>
-void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wp,
-                 index_t Co, index_t co0, float* out, index_t oplane, __mmask16 tail, const float* bias, bool acc,
-                 bool relu) {
+__attribute__((noinline)) void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wb,
+                 float* out, index_t oplane, __mmask16 tail, const float* bias, bool acc, bool relu) {
 #define CHOREO_FWD_TILE(NVv) \
-  fwd_tile<COB, NVv, KHC, KWC>(xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, out, oplane, tail, bias, acc, relu)
+  fwd_tile<COB, NVv, KHC, KWC>(xr0, rows, Wp, Ci, KH, KW, wb, out, oplane, tail, bias, acc, relu)
   switch (nv) {
     case 1: return CHOREO_FWD_TILE(1);
     case 2: return CHOREO_FWD_TILE(2);
@@ -160,16 +148,55 @@ void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci,
 #undef CHOREO_FWD_TILE
 }
 
-// out [N, Co, H, W] (=|+=) conv(in [N, Ci, H, W], packed weights wp [Ci, KH, KW, Co]) + bias, then
-// max(·, 0) when relu. in_padded (1-d only, else nullptr): the input already padded by the caller,
-// [N, Ci, Wp] as pad_band lays out one sample — then no copy is made here.
-// One work item per (sample, band of kRowBand output rows); each owns its block of out.
+// How a row of nvt column vectors is cut into register tiles, and how many output channels a tile
+// holds: blocks of nearly equal width (at most kMaxNV vectors; 63 = 8·6 + 3·5, not 10·6 + 3), and
+// COB = 4 channels for wide tiles, 8 for narrow ones, so a tile keeps about 24 accumulators.
+struct TilePlan {
+  index_t nblocks, nvt;
+  int cob;
+  index_t begin(index_t b) const { return b * nvt / nblocks; }
+};
+TilePlan tile_plan(index_t W) {
+  const index_t nvt = (W + 15) / 16, nblocks = (nvt + kMaxNV - 1) / kMaxNV;
+  const index_t widest = (nvt + nblocks - 1) / nblocks;
+  return {nblocks, nvt, widest >= 4 ? 4 : 8};
+}
+
+// wp = the weights of a conv with Cout outputs, Cin inputs and KK taps, in the forward tiles'
+// layout: output channels in blocks of cob (the last Cout % cob one at a time), block co0 of B
+// channels at wp + co0·Cin·KK as [Cin, KK, B]. So a tile's weights are one contiguous run, L1-resident
+// across the rows it sweeps, and its COB broadcasts per tap come from one cache line. w(co, ci, k)
+// gives the logical weight.
+template <class Get>
+void pack_blocked(float* wp, index_t Cout, index_t Cin, index_t KK, int cob, Get w) {
+  const index_t CK = Cin * KK;
+  index_t co0 = 0;
+  const auto block = [&](index_t B) {
+    float* d = wp + co0 * CK;
+    for (index_t ci = 0; ci < Cin; ++ci)
+      for (index_t k = 0; k < KK; ++k)
+        for (index_t c = 0; c < B; ++c) d[(ci * KK + k) * B + c] = w(co0 + c, ci, k);
+    co0 += B;
+  };
+  while (co0 + cob <= Cout) block(cob);
+  while (co0 < Cout) block(1);
+}
+
+// out [N, Co, H, W] (=|+=) conv(in [N, Ci, H, W], weights wp packed by pack_blocked with
+// tile_plan(W).cob) + bias, then max(·, 0) when relu. in_padded (1-d only, else nullptr): the input
+// already padded by the caller, [N, Ci, Wp] as pad_band lays out one sample — then no copy is made.
+// One work item per (sample, band of kRowBand output rows); each owns its block of out. Within a
+// band, a channel block sweeps all the band's rows before the next block starts: its weights stay in
+// L1, and consecutive rows share KH − 1 of their input rows. (Rows outer and blocks inner, the input
+// rows of one output row and every block's weights — 43 + 37 KB for the U-Net's 32 → 32 3×3 —
+// overflowed the 48 KB L1 at every tile.)
 template <int KHC, int KWC>
 void direct_conv_k(float* out, const float* in, const float* wp, const float* bias, index_t N, index_t Ci, index_t Co,
                  index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu,
                  const float* in_padded) {
-  const index_t Wp = padded_pitch(W), nvt = (W + 15) / 16, nbands = (H + kRowBand - 1) / kRowBand;
-  const index_t items = N * nbands, plane = H * W;
+  const index_t Wp = padded_pitch(W), nbands = (H + kRowBand - 1) / kRowBand;
+  const index_t items = N * nbands, plane = H * W, CK = Ci * KH * KW;
+  const TilePlan tp = tile_plan(W);
   const __mmask16 tail = tail_mask(W);
   detail::parallel_for(items > 1, items, [&](index_t item) {
     const index_t n = item / nbands, oh0 = (item % nbands) * kRowBand, oh1 = std::min(H, oh0 + kRowBand);
@@ -180,21 +207,25 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
       pad_band(in + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, pad);
       xp = pad;
     }
-    for (index_t oh = oh0; oh < oh1; ++oh)
-      for (index_t v0 = 0; v0 < nvt; v0 += kMaxNV) {
-        const int nv = static_cast<int>(std::min<index_t>(kMaxNV, nvt - v0));
-        const __mmask16 tm = v0 + nv == nvt ? tail : __mmask16(0xFFFF);
-        const float* xr0 = xp + (oh - oh0) * Wp + 16 * v0;
-        float* o = out + n * Co * plane + oh * W + 16 * v0;
-        const index_t cob = nv >= 4 ? 4 : 8;
-        index_t co0 = 0;
-        for (; co0 + cob <= Co; co0 += cob) {
-          if (cob == 4) fwd_tile_nv<4, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate, relu);
-          else fwd_tile_nv<8, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate, relu);
-        }
-        for (; co0 < Co; ++co0)
-          fwd_tile_nv<1, KHC, KWC>(nv, xr0, rows, Wp, Ci, KH, KW, wp, Co, co0, o + co0 * plane, plane, tm, bias, accumulate, relu);
-      }
+    for (index_t vb = 0; vb < tp.nblocks; ++vb) {
+      const index_t v0 = tp.begin(vb);
+      const int nv = static_cast<int>(tp.begin(vb + 1) - v0);
+      const __mmask16 tm = vb == tp.nblocks - 1 ? tail : __mmask16(0xFFFF);
+      const auto sweep = [&](auto cob, index_t co0) {  // block co0 of cob channels over the band's rows
+        constexpr int B = decltype(cob)::value;
+        const float* wb = wp + co0 * CK;
+        const float* bb = bias ? bias + co0 : nullptr;
+        for (index_t oh = oh0; oh < oh1; ++oh)
+          fwd_tile_nv<B, KHC, KWC>(nv, xp + (oh - oh0) * Wp + 16 * v0, rows, Wp, Ci, KH, KW, wb,
+                                   out + (n * Co + co0) * plane + oh * W + 16 * v0, plane, tm, bb, accumulate, relu);
+      };
+      index_t co0 = 0;
+      if (tp.cob == 4)
+        for (; co0 + 4 <= Co; co0 += 4) sweep(std::integral_constant<int, 4>{}, co0);
+      else
+        for (; co0 + 8 <= Co; co0 += 8) sweep(std::integral_constant<int, 8>{}, co0);
+      for (; co0 < Co; ++co0) sweep(std::integral_constant<int, 1>{}, co0);
+    }
   });
 }
 
@@ -402,8 +433,9 @@ void conv_direct_forward(real* out, const real* inp, const real* weight, const r
 #if CHOREO_HAVE_DIRECT
   if (inp_padded && g.H != 1) throw std::logic_error("conv_direct_forward: a padded input is 1-d only");
   const index_t KK = g.KH * g.KW;
-  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // [Ci, KH, KW, Co]: weight [Co, Ci·KH·KW] transposed
-  transpose_tiled(wp, weight, g.Co, g.Ci * KK);
+  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // blocks of [Ci, KH, KW, cob]
+  pack_blocked(wp, g.Co, g.Ci, KK, tile_plan(g.W).cob,
+               [&](index_t co, index_t ci, index_t k) { return weight[(co * g.Ci + ci) * KK + k]; });
   direct_conv(out, inp, wp, bias, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
               g.pw, false, relu, inp_padded);
 #else
@@ -414,13 +446,12 @@ void conv_direct_forward(real* out, const real* inp, const real* weight, const r
 
 void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, const ConvGeom& g, bool accumulate) {
 #if CHOREO_HAVE_DIRECT
-  // The input gradient is a conv of dout with the flipped, transposed kernel: packed [Co, KH, KW, Ci].
+  // The input gradient is a conv of dout with the flipped, transposed kernel: Ci outputs, Co inputs.
   const index_t KK = g.KH * g.KW;
   const int KH = static_cast<int>(g.KH), KW = static_cast<int>(g.KW);
   float* wp = grow(tl_wpack, g.Co * g.Ci * KK);
-  for (index_t co = 0; co < g.Co; ++co)
-    for (index_t ci = 0; ci < g.Ci; ++ci)
-      for (index_t k = 0; k < KK; ++k) wp[(co * KK + (KK - 1 - k)) * g.Ci + ci] = weight[(co * g.Ci + ci) * KK + k];
+  pack_blocked(wp, g.Ci, g.Co, KK, tile_plan(g.W).cob,
+               [&](index_t ci, index_t co, index_t k) { return weight[(co * g.Ci + ci) * KK + (KK - 1 - k)]; });
   direct_conv(dinp, dout, wp, nullptr, g.N, g.Co, g.Ci, g.H, g.W, KH, KW, KH - 1 - g.ph, KW - 1 - g.pw, accumulate, false);
 #else
   (void)dinp, (void)dout, (void)weight, (void)g, (void)accumulate;
