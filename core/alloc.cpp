@@ -7,8 +7,31 @@
 #include <mutex>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace choreo {
 namespace {
+
+// Large tensor blocks are 2 MiB-aligned, whole 2 MiB pages, and advised as transparent huge pages
+// (this system's THP mode is "madvise": without the advice every block is 4 KiB pages). A 30 MB
+// activation then costs 15 page faults instead of 7 500 when first touched, and streaming through
+// it one TLB entry per 2 MiB instead of per 4 KiB. Smaller blocks keep 64-byte alignment.
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+constexpr std::size_t kHugeMin = std::size_t(4) << 20;  // at most half a page of rounding on top
+
+void* system_alloc(std::size_t n) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (n >= kHugeMin) {
+    const std::size_t m = (n + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, m);
+    if (p) madvise(p, m, MADV_HUGEPAGE);  // advice only: if refused, the block is ordinary memory
+    return p;
+  }
+#endif
+  return std::aligned_alloc(64, n);
+}
 
 struct Cache {
   std::mutex mu;
@@ -81,7 +104,7 @@ void* cached_alloc(std::size_t bytes) {
     c.stats.system_allocs++;
     c.stats.bytes_in_use += n;
   }
-  void* p = std::aligned_alloc(64, n);
+  void* p = system_alloc(n);
   if (!p) throw std::bad_alloc();
   return p;
 }

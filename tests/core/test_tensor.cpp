@@ -1,5 +1,7 @@
 // Tensor storage, shapes, the caching allocator and the autograd graph's life cycle.
 #include <catch2/catch.hpp>
+#include <cstdint>
+#include <cstring>
 
 #include "core/alloc.h"
 #include "core/autograd.h"
@@ -34,6 +36,20 @@ TEST_CASE("alloc: a freed block of the same size is reused, not fetched again", 
   AllocStats after = alloc_stats();
   CHECK(after.system_allocs == before.system_allocs);
   CHECK(after.cache_hits == before.cache_hits + 1);
+}
+
+TEST_CASE("alloc: large blocks start on a 2 MiB boundary (huge pages), small ones on 64 bytes", "[tensor]") {
+  // 5 MB and 9 MB (not multiples of 2 MiB, so the rounding is exercised), then a small block.
+  for (std::size_t bytes : {std::size_t(5) << 20, std::size_t(9) << 20 | 4096, std::size_t(1000)}) {
+    void* p = cached_alloc(bytes);
+    const auto addr = reinterpret_cast<std::uintptr_t>(p);
+    CHECK(addr % 64 == 0);
+#if defined(__linux__)
+    if (bytes >= (std::size_t(4) << 20)) CHECK(addr % (std::size_t(2) << 20) == 0);
+#endif
+    std::memset(p, 1, bytes);  // the whole requested size is usable
+    cached_free(p, bytes);
+  }
 }
 
 TEST_CASE("autograd: a recorded node adds into input grads and the graph is freed", "[autograd]") {
