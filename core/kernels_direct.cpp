@@ -34,6 +34,7 @@ constexpr index_t kDwBand = 8;    // weight gradient: output rows per pass (thei
 constexpr index_t kDwSamples = 16;  // 1-d weight gradient: samples per pass (one row each)
 constexpr index_t kGroups = 16;   // batch groups for weight-gradient partials (a function of N only)
 constexpr int kMaxNV = 6;         // vectors per register tile (6 × 16 = 96 columns)
+constexpr index_t kMinItems = 8;  // forward: fewer (sample, band) items than this are split by channel blocks
 
 // Per-thread scratch that only grows: no allocation in the steady state.
 thread_local Buffer tl_pad, tl_wpack, tl_partial, tl_dpack;
@@ -195,11 +196,18 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
                  index_t H, index_t W, int KH, int KW, int ph, int pw, bool accumulate, bool relu,
                  const float* in_padded) {
   const index_t Wp = padded_pitch(W), nbands = (H + kRowBand - 1) / kRowBand;
-  const index_t items = N * nbands, plane = H * W, CK = Ci * KH * KW;
+  const index_t plane = H * W, CK = Ci * KH * KW;
   const TilePlan tp = tile_plan(W);
   const __mmask16 tail = tail_mask(W);
-  detail::parallel_for(items > 1, items, [&](index_t item) {
-    const index_t n = item / nbands, oh0 = (item % nbands) * kRowBand, oh1 = std::min(H, oh0 + kRowBand);
+  // Few (sample, band) items — batch-1 inference, a 1-d conv at batch 1 has one — are also split by
+  // blocks of output channels, so both cores get work. Each part pads its own copy of the band (a
+  // small cost next to its share of the taps); every output is still computed by one item, in the
+  // same order, so the split changes no result.
+  const index_t nfull = Co / tp.cob, sb = N * nbands;
+  const index_t nsplit = sb >= kMinItems ? 1 : std::max<index_t>(1, std::min(nfull, (kMinItems + sb - 1) / sb));
+  detail::parallel_for(sb * nsplit > 1, sb * nsplit, [&](index_t item) {
+    const index_t part = item % nsplit, nb = item / nsplit;
+    const index_t n = nb / nbands, oh0 = (nb % nbands) * kRowBand, oh1 = std::min(H, oh0 + kRowBand);
     const index_t rows = oh1 - oh0 + KH - 1;
     const float* xp = in_padded ? in_padded + n * Ci * Wp : nullptr;  // rows = 1 then
     if (!xp) {
@@ -207,6 +215,7 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
       pad_band(in + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, pad);
       xp = pad;
     }
+    const index_t blk0 = part * nfull / nsplit, blk1 = (part + 1) * nfull / nsplit;
     for (index_t vb = 0; vb < tp.nblocks; ++vb) {
       const index_t v0 = tp.begin(vb);
       const int nv = static_cast<int>(tp.begin(vb + 1) - v0);
@@ -219,12 +228,12 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
           fwd_tile_nv<B, KHC, KWC>(nv, xp + (oh - oh0) * Wp + 16 * v0, rows, Wp, Ci, KH, KW, wb,
                                    out + (n * Co + co0) * plane + oh * W + 16 * v0, plane, tm, bb, accumulate, relu);
       };
-      index_t co0 = 0;
-      if (tp.cob == 4)
-        for (; co0 + 4 <= Co; co0 += 4) sweep(std::integral_constant<int, 4>{}, co0);
-      else
-        for (; co0 + 8 <= Co; co0 += 8) sweep(std::integral_constant<int, 8>{}, co0);
-      for (; co0 < Co; ++co0) sweep(std::integral_constant<int, 1>{}, co0);
+      for (index_t blk = blk0; blk < blk1; ++blk) {
+        if (tp.cob == 4) sweep(std::integral_constant<int, 4>{}, blk * 4);
+        else sweep(std::integral_constant<int, 8>{}, blk * 8);
+      }
+      if (part == nsplit - 1)  // the leftover channels, one at a time
+        for (index_t co0 = nfull * tp.cob; co0 < Co; ++co0) sweep(std::integral_constant<int, 1>{}, co0);
     }
   });
 }
