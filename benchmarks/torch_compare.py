@@ -2,8 +2,8 @@
 """choreo vs PyTorch on CPU, side by side in one invocation, as a table of ratios choreo/PyTorch.
 
 For each thread count (default 1 and 2) this runs the PyTorch versions of choreo's benchmark cases in a
-worker subprocess, then `choreo bench --threads N --json ...`, and prints median times and the ratio
-choreo_median / torch_median per case (< 1 means choreo is faster).
+worker subprocess, then `choreo bench --threads N --json ...`, and prints median times and the ratios
+choreo_median / torch_median and choreo_min / torch_min per case (< 1 means choreo is faster).
 
 The PyTorch models are tools/choreo_torch.py's mirrors of choreo's own modules (nn/inpaint_net.h, nn/cau_predictor.h, core/ops.h):
 same layers, shapes, losses (choreo's geodesic loss is 2·atan2(|v|, |w|) of the relative quaternion,
@@ -17,6 +17,7 @@ and reports which BLAS library is really mapped into the worker.
 Usage:
   /usr/bin/python3 benchmarks/torch_compare.py [--choreo build/choreo] [--threads 1,2] [--quick]
         [--case SUBSTR] [--json-out FILE] [--no-wait] [--blas openblas|default]
+  /usr/bin/python3 benchmarks/torch_compare.py --table-from FILE   # the table of a saved report
 """
 import argparse
 import json
@@ -248,6 +249,8 @@ def main():
     ap.add_argument("--no-wait", action="store_true", help="do not wait for the machine to be quiet")
     ap.add_argument("--max-wait", type=float, default=120, help="seconds to wait for quiet before each run")
     ap.add_argument("--blas", choices=["openblas", "default"], default="openblas")
+    ap.add_argument("--table-from", default=None, metavar="FILE",
+                    help="print the ratio table of a report saved with --json-out, measuring nothing")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--threads-one", type=int, default=1, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -261,6 +264,15 @@ def main():
     if args.worker:
         args.threads = args.threads_one
         return worker(args)
+    if args.table_from:
+        try:
+            with open(args.table_from) as f:
+                report = json.load(f)
+            threads = sorted(int(n) for n in report["choreo"])
+        except (OSError, ValueError, KeyError) as e:
+            sys.exit(f"torch_compare: {args.table_from}: not a report written by --json-out ({e})")
+        print_table(report, threads)
+        return
 
     if not os.path.exists(args.choreo):
         sys.exit(f"torch_compare: {args.choreo}: no such file (build choreo first, or pass --choreo PATH)")
@@ -304,42 +316,52 @@ def main():
             with open(args.json_out, "w") as f:
                 json.dump(report, f, indent=1)
 
-    # ---- the table
-    t_env = next(iter(report["torch"].values()))["env"]
-    print(f"PyTorch {t_env['torch']}, BLAS mapped: {', '.join(t_env['blas_libs_mapped']) or 'none'}"
-          + (f" (OpenBLAS core {t_env.get('openblas_core')})" if "openblas_core" in t_env else "")
-          + f", mkldnn {t_env['mkldnn']}")
-    for n in threads:
-        print(f"choreo FP32 FMA peak at {n} thread(s): {report['choreo'][n]['fma_peak_gflops']:.1f} GFLOP/s")
-    print()
-    hdr = f"{'case':32s}" + "".join(f" {'torch_ms@' + str(n):>12s} {'choreo_ms@' + str(n):>12s} {'ratio@' + str(n):>8s}"
-                                      for n in threads) + "  choreo check"
-    print(hdr)
-    print("-" * len(hdr))
-    names = [c["name"] for c in report["choreo"][threads[0]]["cases"]]
-    rows = []
-    for name in names:
-        tname = name.replace("_direct", "")
-        line = f"{name:32s}"
-        check = ""
-        row = {"case": name}
-        for n in threads:
-            cc = {c["name"]: c for c in report["choreo"][n]["cases"]}.get(name)
-            tc = report["torch"][n]["cases"].get(tname)
-            cm = cc["median_ms"] if cc and cc["validation"] == "ok" else None
-            tm = tc["median_ms"] if tc else None
-            ratio = cm / tm if cm and tm else None
-            check = cc["validation"] if cc else "missing"
-            line += (f" {tm:12.3f}" if tm else f" {'-':>12s}") + (f" {cm:12.3f}" if cm else f" {'-':>12s}") + \
-                    (f" {ratio:8.2f}" if ratio else f" {'-':>8s}")
-            row[f"torch_ms_{n}"], row[f"choreo_ms_{n}"], row[f"ratio_{n}"] = tm, cm, ratio
-        print(line + "  " + check)
-        rows.append(row)
-    report["table"] = rows
+    report["table"] = print_table(report, threads)
     if args.json_out:
         with open(args.json_out, "w") as f:
             json.dump(report, f, indent=1)
 
+
+def print_table(report, threads):
+    """Prints the ratio table of a report (this run's, or one loaded by --table-from) and returns its rows.
+
+    ratio = choreo median / PyTorch median; min_ratio = choreo min / PyTorch min. On a shared VM,
+    interference only ever adds time, so the ratio of the minima is the steadier of the two."""
+    key = lambda part, n: n if n in report[part] else str(n)  # JSON turns the thread counts into strings
+    t_env = report["torch"][key("torch", threads[0])]["env"]
+    print(f"PyTorch {t_env['torch']}, BLAS mapped: {', '.join(t_env['blas_libs_mapped']) or 'none'}"
+          + (f" (OpenBLAS core {t_env.get('openblas_core')})" if "openblas_core" in t_env else "")
+          + f", mkldnn {t_env['mkldnn']}")
+    for n in threads:
+        print(f"choreo FP32 FMA peak at {n} thread(s): {report['choreo'][key('choreo', n)]['fma_peak_gflops']:.1f} GFLOP/s")
+    print()
+    hdr = f"{'case':28s}" + "".join(f" {'torch_ms@' + str(n):>11s} {'choreo_ms@' + str(n):>12s} {'ratio@' + str(n):>8s}"
+                                      f" {'min_ratio@' + str(n):>12s}" for n in threads) + "  choreo check"
+    print(hdr)
+    print("-" * len(hdr))
+    names = [c["name"] for c in report["choreo"][key("choreo", threads[0])]["cases"]]
+    rows = []
+    for name in names:
+        tname = name.replace("_direct", "")
+        line = f"{name:28s}"
+        check = ""
+        row = {"case": name}
+        for n in threads:
+            cc = {c["name"]: c for c in report["choreo"][key("choreo", n)]["cases"]}.get(name)
+            tc = report["torch"][key("torch", n)]["cases"].get(tname)
+            ok = cc and cc["validation"] == "ok"
+            cm, cmin = (cc["median_ms"], cc["min_ms"]) if ok else (None, None)
+            tm, tmin = (tc["median_ms"], tc["min_ms"]) if tc else (None, None)
+            ratio = cm / tm if cm and tm else None
+            min_ratio = cmin / tmin if cmin and tmin else None
+            check = cc["validation"] if cc else "missing"
+            fmt = lambda v, w, f: f" {v:{w}.{f}f}" if v else f" {'-':>{w}s}"
+            line += fmt(tm, 11, 3) + fmt(cm, 12, 3) + fmt(ratio, 8, 2) + fmt(min_ratio, 12, 2)
+            row.update({f"torch_ms_{n}": tm, f"choreo_ms_{n}": cm, f"ratio_{n}": ratio,
+                        f"torch_min_ms_{n}": tmin, f"choreo_min_ms_{n}": cmin, f"min_ratio_{n}": min_ratio})
+        print(line + "  " + check)
+        rows.append(row)
+    return rows
 
 if __name__ == "__main__":
     main()
