@@ -134,8 +134,9 @@ inline void fwd_tile(const float* xr0, index_t rows, index_t Wp, index_t Ci, int
 // Not inlined: inside the sweep loops of direct_conv_k GCC spilled an accumulator to the stack
 // (a load and store on every tap, −25 %); as a function of its own the tile gets all 32 registers.
 template <int COB, int KHC, int KWC>
-__attribute__((noinline)) void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH, int KW, const float* wb,
-                 float* out, index_t oplane, __mmask16 tail, const float* bias, bool acc, bool relu) {
+__attribute__((noinline)) void fwd_tile_nv(int nv, const float* xr0, index_t rows, index_t Wp, index_t Ci, int KH,
+                                           int KW, const float* wb, float* out, index_t oplane, __mmask16 tail,
+                                           const float* bias, bool acc, bool relu) {
 #define CHOREO_FWD_TILE(NVv) \
   fwd_tile<COB, NVv, KHC, KWC>(xr0, rows, Wp, Ci, KH, KW, wb, out, oplane, tail, bias, acc, relu)
   switch (nv) {
