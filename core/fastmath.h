@@ -53,7 +53,8 @@ inline float exp_nonpos_f(float y) {
 // σ(x) = 1/(1 + e^−x), from e = exp(−|x|) so nothing overflows: 1/(1+e) for x >= 0, e/(1+e) below.
 inline real sigmoid(real x) {
   if constexpr (std::is_same_v<real, double>) {
-    return x >= 0 ? 1.0 / (1.0 + std::exp(-x)) : std::exp(x) / (1.0 + std::exp(x));
+    const double e = std::exp(-std::abs(x));
+    return x >= 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
   } else {
     const float e = exp_nonpos_f(-std::abs(x));
     const float s = 1.0f / (1.0f + e);

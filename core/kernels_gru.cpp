@@ -39,7 +39,6 @@ void gru_gates(const real* __restrict a, const real* __restrict b, real* __restr
 }
 }  // namespace
 
-
 void gru_forward(real* out, real* cache, const real* inp, const real* h0, const real* w_ih, const real* w_hh,
                  const real* b_ih, const real* b_hh, index_t N, index_t T, index_t I, index_t Hd) {
   const index_t G = 3 * Hd;
