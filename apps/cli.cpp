@@ -4,6 +4,9 @@
 #include <cmath>
 #include <iostream>
 #include <sstream>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace choreo::cli {
 
@@ -48,7 +51,16 @@ std::string Args::usage() const {
 
 bool Args::parse(const std::vector<std::string>& argv) {
   try {
-    return parse_impl(argv);
+    if (!parse_impl(argv)) return false;
+    if (sets_threads_) {
+      const int n = get_int("--threads", 1, 256);
+#ifdef _OPENMP
+      omp_set_num_threads(n);
+#else
+      (void)n;  // a build without OpenMP runs on one thread whatever is asked
+#endif
+    }
+    return true;
   } catch (const UsageError& e) {
     throw UsageError(std::string(e.what()) + "\n\n" + usage());
   }
@@ -96,6 +108,11 @@ bool Args::parse_impl(const std::vector<std::string>& argv) {
   if (pos_values_.size() < min_needed) throw UsageError("missing argument " + pos_[pos_values_.size()].metavar);
   if (!many && pos_values_.size() > pos_.size()) throw UsageError("unexpected argument '" + pos_values_[pos_.size()] + "'");
   return true;
+}
+
+Args& Args::threads(const std::string& default_value, const std::string& help) {
+  sets_threads_ = true;
+  return option("--threads", "N", help, default_value);
 }
 
 bool Args::has(const std::string& name) const { return values_.count(name) > 0; }

@@ -22,6 +22,8 @@ class Args {
   Args& option(const std::string& name, const std::string& metavar, const std::string& help,
                const std::string& default_value = "");
   Args& positional(const std::string& metavar, const std::string& help, bool many = false, bool required = true);
+  // Declares `--threads N` (OpenMP threads, 1..256); parse() then sets the thread count itself.
+  Args& threads(const std::string& default_value, const std::string& help = "OpenMP threads");
 
   // Returns false if --help was given (usage already printed to stdout).
   bool parse(const std::vector<std::string>& argv);
@@ -42,6 +44,7 @@ class Args {
   std::vector<Pos> pos_;
   std::map<std::string, std::string> values_;
   std::vector<std::string> pos_values_;
+  bool sets_threads_ = false;
 };
 
 struct Command {

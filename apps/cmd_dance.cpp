@@ -10,77 +10,27 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apps/choreography.h"
 #include "apps/cli.h"
 #include "apps/dance_page.h"
-#include "apps/song_features.h"
-#include "apps/stage1.h"
-#include "apps/stage2.h"
+#include "apps/method/perform.h"
+#include "apps/method/song_features.h"
+#include "apps/method/stage1.h"
+#include "apps/method/stage1_weights.h"
+#include "apps/method/stage2_weights.h"
 #include "core/io.h"
-#include "core/safetensors.h"
 #include "motion/bvh.h"
 #include "motion/motion_pack.h"
-#include "motion/stitch.h"
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace fs = std::filesystem;
 using namespace choreo;
 using namespace choreo::app;
+using namespace choreo::method;
 
 namespace {
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, sep)) out.push_back(item);
-  return out;
-}
 
 std::string assets_dir() {
   if (const char* env = std::getenv("CHOREO_ASSETS")) return env;
   return fs::path(motion::MotionPack::default_dir()).parent_path().string();
-}
-
-struct LoadedPredictor {
-  std::unique_ptr<nn::CAUPredictor> model;
-  Vocabulary vocab;
-  std::vector<int> unit_beats;
-};
-
-LoadedPredictor load_predictor(const std::string& path) {
-  SafetensorsFile f = load_safetensors(path);
-  for (const char* key : {"options", "vocabulary", "unit_beats"})
-    if (!f.metadata.count(key)) throw std::runtime_error(path + ": no '" + key + "' metadata (not a CAU predictor from choreo train-cau)");
-  LoadedPredictor p;
-  p.vocab.tags = split(f.metadata.at("vocabulary"), ',');
-  for (size_t i = 0; i < p.vocab.tags.size(); ++i) p.vocab.ids[p.vocab.tags[i]] = static_cast<int>(i);
-  for (const std::string& b : split(f.metadata.at("unit_beats"), ',')) p.unit_beats.push_back(std::stoi(b));
-  nn::CAUPredictorOptions o = nn::CAUPredictorOptions::from_json(f.metadata.at("options"));
-  if (o.vocab != p.vocab.size() || static_cast<int>(p.unit_beats.size()) != o.vocab)
-    throw std::runtime_error(path + ": vocabulary metadata does not match the model");
-  Generator gen(0);
-  p.model = std::make_unique<nn::CAUPredictor>(o, gen);
-  p.model->load_state_dict(f);
-  return p;
-}
-
-// Z-up millimetres (motion/) -> Y-up metres (the page), at ~30 fps.
-PageMotion page_motion(const motion::Motion& m) {
-  PageMotion pm;
-  pm.joint_names = m.skeleton.names;
-  pm.parents = m.skeleton.parents;
-  const int step = std::max(1, static_cast<int>(std::lround(m.fps / 30.0)));
-  pm.fps = m.fps / step;
-  for (int f = 0; f < m.frames(); f += step) {
-    std::vector<std::array<float, 3>> frame;
-    for (const Eigen::Vector3d& p : motion::forward_kinematics(m, f))
-      frame.push_back({static_cast<float>(p.x() / 1000), static_cast<float>(p.z() / 1000), static_cast<float>(-p.y() / 1000)});
-    pm.positions.push_back(std::move(frame));
-  }
-  return pm;
 }
 
 int run_dance(const std::vector<std::string>& argv) {
@@ -102,7 +52,7 @@ int run_dance(const std::vector<std::string>& argv) {
       .option("--temperature", "X", "sampling temperature over the top-k units (0 = greedy)", "0.7")
       .option("--top-k", "K", "sample among the K most likely units", "5")
       .option("--seed", "S", "seed for the unit sampling (same seed, same dance)", "0")
-      .option("--threads", "N", "OpenMP threads", "2");
+      .threads("2");
   if (!args.parse(argv)) return 0;
   const std::string song = args.positionals()[0];
   const std::string out = args.get("-o");
@@ -123,15 +73,12 @@ int run_dance(const std::vector<std::string>& argv) {
   gopt.temperature = args.get_double("--temperature", 0, 100);
   gopt.top_k = args.get_int("--top-k", 1, 1000);
   gopt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
-#ifdef _OPENMP
-  omp_set_num_threads(args.get_int("--threads", 1, 256));
-#endif
   if (!fs::exists(song)) throw std::runtime_error(song + ": no such file");
   if (fs::exists(out) && !fs::is_directory(out)) throw std::runtime_error(out + ": exists and is not a folder");
 
   // Everything is computed before anything is written: an error leaves no partial output.
   std::cerr << "dance: loading " << model_path << ", " << pack_dir << "\n";
-  LoadedPredictor pred = load_predictor(model_path);
+  Stage1Model pred = load_stage1_model(model_path);
   motion::MotionPack pack = motion::MotionPack::load(pack_dir);
   InpaintModels inpaint;
   if (transition == "inpaint") inpaint = load_inpaint_models(inpaint_prefix);
@@ -142,19 +89,12 @@ int run_dance(const std::vector<std::string>& argv) {
     throw std::runtime_error(song + ": only " + std::to_string(in.beats.size()) + " beats found — too short or no rhythm to dance to");
   std::cerr << "dance: " << in.duration << " s, " << in.beats.size() << " beats, tempo " << in.tempo << " bpm\n";
 
-  std::vector<bool> allowed(static_cast<size_t>(pred.vocab.size()), false);
-  for (int t = 0; t < pred.vocab.size(); ++t)
-    allowed[static_cast<size_t>(t)] = pred.vocab.is_cau(t) && pack.has(pred.vocab.tags[static_cast<size_t>(t)]);
+  const std::vector<bool> allowed = units_with_motion(pred.vocab, pack);
   std::vector<GeneratedUnit> units = generate_units(*pred.model, pred.vocab, in.music, in.beats, allowed, pred.unit_beats, gopt);
   if (units.empty()) throw std::runtime_error(song + ": no dance unit fits the " + std::to_string(in.beats.size()) + " beats found");
   std::cerr << "dance: " << units.size() << " units, style " << units[0].tag.substr(0, 1) << "\n";
 
-  std::vector<std::string> tags;
-  for (const auto& u : units) tags.push_back(u.tag);
-  const int last_beat = units.back().first_beat + units.back().beats;
-  std::vector<double> beat_times(in.beats.begin() + units[0].first_beat, in.beats.begin() + last_beat + 1);
-  motion::StitchedDance dance = motion::stitch_dance(pack, tags, beat_times);
-  if (transition == "inpaint") inpaint_transitions(dance, inpaint);
+  const motion::StitchedDance dance = perform_units(units, in.beats, pack, transition == "inpaint" ? &inpaint : nullptr);
 
   // Timeline.
   nlohmann::json tl;

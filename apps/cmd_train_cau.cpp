@@ -1,21 +1,15 @@
 // `choreo train-cau`: trains the stage-1 CAU predictor on the expert choreographies and their music.
-#include <filesystem>
 #include <iostream>
-#include <map>
-#include <set>
 
-#include "apps/choreography.h"
 #include "apps/cli.h"
-#include "apps/song_features.h"
-#include "apps/stage1.h"
-#include "core/safetensors.h"
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include "apps/stage1_args.h"
+#include "apps/method/corpus.h"
+#include "apps/method/stage1.h"
+#include "apps/method/stage1_weights.h"
 
-namespace fs = std::filesystem;
 using namespace choreo;
-using namespace choreo::app;
+using namespace choreo::method;
+using choreo::app::add_stage1_recipe_options;
 
 namespace {
 
@@ -26,80 +20,44 @@ int run_train_cau(const std::vector<std::string>& argv) {
   args.option("--data", "DIR", "the ChoreoNet data folder (choreography/, music/, movement_interval.csv)",
               "../shared/data/choreonet")
       .option("-o", "FILE", "where to write the weights (safetensors)", "cau.safetensors")
-      .option("--epochs", "N", "training epochs", "40")
-      .option("--batch", "N", "sequences per step", "8")
-      .option("--length", "N", "CAU steps per training sequence", "32")
-      .option("--lr", "X", "RMSprop learning rate", "0.001")
-      .option("--seed", "S", "seed of initialisation and batch order", "0")
-      .option("--threads", "N", "OpenMP threads (results are identical at any count)", "2")
+      .threads("2", "OpenMP threads (results are identical at any count)")
       .option("--cache", "DIR", "feature cache folder", "build/feature-cache");
+  add_stage1_recipe_options(args);
   if (!args.parse(argv)) return 0;
   const std::string data = args.get("--data");
   const std::string out = args.get("-o");
-  Stage1TrainOptions opt;
-  opt.epochs = args.get_int("--epochs", 1, 100000);
-  opt.batch = args.get_int("--batch", 1, 1024);
-  opt.lr = args.get_double("--lr", 1e-7, 10);
-  opt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
-  const int length = args.get_int("--length", 2, 1000);
-#ifdef _OPENMP
-  omp_set_num_threads(args.get_int("--threads", 1, 256));
-#endif
-  if (!fs::is_directory(data)) throw std::runtime_error(data + ": no such data folder");
+  const app::Stage1Recipe recipe = app::read_stage1_recipe(args);
+  const Stage1TrainOptions& opt = recipe.train;
+  const int length = recipe.length;
 
-  std::map<std::string, int> cau_beats;
-  const Vocabulary vocab = Vocabulary::from_tags(load_cau_tags(data, &cau_beats));
-  std::vector<ExpertDance> dances = load_expert_dances(data);
-  // Analyse every song that exists; hold out the last dance (by id) of each type with music.
-  std::vector<std::pair<const ExpertDance*, SongInput>> songs;
-  for (const ExpertDance& d : dances) {
-    const std::string path = data + "/music/" + d.type + "/" + std::to_string(d.id) + ".mp3";
-    if (!fs::exists(path)) continue;
-    std::cerr << "train-cau: analysing " << path << "\n";
-    try {
-      songs.push_back({&d, analyse_song(path, args.get("--cache"))});
-    } catch (const std::exception& e) {
-      // The dataset has damaged files (e.g. a truncated MP3): leave that dance out, say so.
-      std::cerr << "train-cau: warning: skipping " << d.name << ": " << e.what() << "\n";
-    }
-  }
-  if (songs.empty()) throw std::runtime_error(data + "/music: no song of any dance found");
-  std::map<std::string, int> last_id;
-  for (auto& [d, s] : songs) last_id[d->type] = std::max(last_id[d->type], d->id);
+  const Stage1Corpus corpus = load_stage1_corpus(data, args.get("--cache"));
+  std::vector<const ExpertDance*> dances;
+  for (const DanceWithMusic& d : corpus.with_music) dances.push_back(&d.dance);
+  const std::vector<bool> held_out = hold_out_last_of_each_type(dances);
   std::vector<TrainingSequence> train, val;
-  std::set<std::string> val_names;
-  for (auto& [d, s] : songs) {
-    auto seqs = make_sequences(*d, s.music, vocab, length);
-    const bool held_out = d->id == last_id[d->type];
-    if (held_out) val_names.insert(d->name);
-    (held_out ? val : train).insert((held_out ? val : train).end(), seqs.begin(), seqs.end());
+  std::string val_names;
+  for (size_t i = 0; i < corpus.with_music.size(); ++i) {
+    const DanceWithMusic& d = corpus.with_music[i];
+    auto seqs = make_sequences(d.dance, d.song.music, corpus.vocab, length);
+    if (held_out[i]) val_names += " " + d.dance.name;
+    (held_out[i] ? val : train).insert((held_out[i] ? val : train).end(), seqs.begin(), seqs.end());
   }
-  std::cerr << "train-cau: " << songs.size() << " dances with music, " << train.size() << " training / " << val.size()
-            << " validation sequences (held out:";
-  for (const auto& n : val_names) std::cerr << ' ' << n;
-  std::cerr << ")\n";
+  std::cerr << "train-cau: " << corpus.with_music.size() << " dances with music, " << train.size() << " training / "
+            << val.size() << " validation sequences (held out:" << val_names << ")\n";
 
-  nn::CAUPredictorOptions mo;
-  mo.vocab = vocab.size();
+  nn::CAUPredictorOptions mo = recipe.model;
+  mo.vocab = corpus.vocab.size();
   Generator gen(opt.seed);
   nn::CAUPredictor model(mo, gen);
   Stage1Report rep = train_stage1(model, train, val, opt);
-
-  std::string tags;
-  for (const std::string& t : vocab.tags) tags += (tags.empty() ? "" : ",") + t;
-  std::string beats;
-  for (const std::string& t : vocab.tags) beats += (beats.empty() ? "" : ",") + std::to_string(cau_beats.count(t) ? cau_beats[t] : 0);
-  model.save(out, {{"model", "CAUPredictor"},
-                   {"options", mo.to_json()},
-                   {"vocabulary", tags},
-                   {"unit_beats", beats},
-                   {"seed", std::to_string(opt.seed)},
-                   {"epochs", std::to_string(opt.epochs)},
-                   {"steps", std::to_string(rep.steps)},
-                   {"train_nll", std::to_string(rep.train_nll)},
-                   {"val_nll", std::to_string(rep.val_nll)},
-                   {"val_top1", std::to_string(rep.val_accuracy)},
-                   {"val_top5", std::to_string(rep.val_top5)}});
+  save_stage1_model(out, model, corpus.vocab, corpus.unit_beats,
+                    {{"seed", std::to_string(opt.seed)},
+                     {"epochs", std::to_string(opt.epochs)},
+                     {"steps", std::to_string(rep.steps)},
+                     {"train_nll", std::to_string(rep.train_nll)},
+                     {"val_nll", std::to_string(rep.val_nll)},
+                     {"val_top1", std::to_string(rep.val_accuracy)},
+                     {"val_top5", std::to_string(rep.val_top5)}});
   std::cout << "wrote " << out << ": train nll " << rep.train_nll << ", validation nll " << rep.val_nll << ", top-1 "
             << rep.val_accuracy << ", top-5 " << rep.val_top5 << "\n";
   return 0;

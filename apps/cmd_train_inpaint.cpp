@@ -1,20 +1,14 @@
 // `choreo train-inpaint`: trains the two stage-2 inpainting sub-models (joint rotations with the
 // geodesic loss, root with L1) on 192-frame windows of the solved captures, and reports how they
 // compare with linear blending on a held-out capture.
-#include <algorithm>
-#include <filesystem>
 #include <iostream>
 
 #include "apps/cli.h"
-#include "apps/stage2.h"
-#include "motion/solver.h"
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include "apps/method/stage2.h"
+#include "apps/method/stage2_weights.h"
 
-namespace fs = std::filesystem;
 using namespace choreo;
-using namespace choreo::app;
+using namespace choreo::method;
 
 namespace {
 
@@ -30,7 +24,7 @@ int run_train_inpaint(const std::vector<std::string>& argv) {
       .option("--seed", "S", "seed of initialisation and window sampling", "0")
       .option("--plan", "PLAN", "U-Net channel plan: flat32 or 32-64-128-256", "flat32")
       .option("--val", "NAME", "capture held out for validation", "19")
-      .option("--threads", "N", "OpenMP threads (results are identical at any count)", "2");
+      .threads("2", "OpenMP threads (results are identical at any count)");
   if (!args.parse(argv)) return 0;
   InpaintTrainOptions opt;
   opt.steps = args.get_int("--steps", 1, 10000000);
@@ -39,21 +33,8 @@ int run_train_inpaint(const std::vector<std::string>& argv) {
   opt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
   opt.plan = args.get("--plan");
   if (opt.plan != "flat32" && opt.plan != "32-64-128-256") throw cli::UsageError("--plan must be flat32 or 32-64-128-256");
-#ifdef _OPENMP
-  omp_set_num_threads(args.get_int("--threads", 1, 256));
-#endif
-  const std::string dir = args.get("--data") + "/raw_c3d";
-  if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": no such folder");
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".c3d") files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());  // a fixed order: results must not depend on the file system
   std::vector<motion::Motion> train, val;
-  for (const std::string& f : files) {
-    std::cerr << "train-inpaint: solving " << f << "\n";
-    motion::SolvedCapture cap = motion::solve_c3d(f);
-    (fs::path(f).stem() == args.get("--val") ? val : train).push_back(std::move(cap.motion));
-  }
+  load_captures(args.get("--data") + "/raw_c3d", args.get("--val"), &train, &val);
   if (val.empty()) std::cerr << "train-inpaint: warning: no capture named " << args.get("--val") << ", no validation\n";
   InpaintModels models;
   InpaintReport r = train_inpaint(models, train, val, opt);

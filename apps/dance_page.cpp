@@ -3,6 +3,7 @@
 // so picture and music stay in sync through pauses and seeks.
 #include "apps/dance_page.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -142,6 +143,21 @@ void write_dance_page(const std::string& path, const PageData& d) {
   const std::string data = replace_all(j.dump(), "</", "<\\/");
   std::string page = replace_all(replace_all(kPageHead, "__TITLE__", html_escape(d.title)), "__AUDIO__", html_escape(d.audio_file));
   write_file_atomic(path, page + data + kPageTail);
+}
+
+PageMotion page_motion(const motion::Motion& m) {
+  PageMotion pm;
+  pm.joint_names = m.skeleton.names;
+  pm.parents = m.skeleton.parents;
+  const int step = std::max(1, static_cast<int>(std::lround(m.fps / 30.0)));
+  pm.fps = m.fps / step;
+  for (int f = 0; f < m.frames(); f += step) {
+    std::vector<std::array<float, 3>> frame;
+    for (const Eigen::Vector3d& p : motion::forward_kinematics(m, f))
+      frame.push_back({static_cast<float>(p.x() / 1000), static_cast<float>(p.z() / 1000), static_cast<float>(-p.y() / 1000)});
+    pm.positions.push_back(std::move(frame));
+  }
+  return pm;
 }
 
 }  // namespace choreo::app

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "motion/skeleton.h"
+
 namespace choreo::app {
 
 struct PageCAU {
@@ -31,6 +33,9 @@ struct PageData {
   PageMotion motion;
   std::vector<double> beats;  // music beat times (s), drawn as ticks
 };
+
+// The page's view of a motion: Z-up millimetres (motion/) -> Y-up metres, at about 30 fps.
+PageMotion page_motion(const motion::Motion& m);
 
 // Writes atomically (temp + rename). Throws std::runtime_error naming the path on failure.
 void write_dance_page(const std::string& path, const PageData& data);

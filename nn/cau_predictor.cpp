@@ -29,6 +29,8 @@ void CAUPredictorOptions::validate() const {
   need(stride > 0 && stride <= 16, "stride must be in [1, 16]");
   need(m_dim > 0 && emb_dim > 0 && hidden > 0, "m_dim, emb_dim and hidden must be positive");
   need(vocab >= 4, "vocab must hold at least one CAU plus SOD, EOD, NIL");
+  need(dropout >= 0 && dropout < 1, "dropout must be in [0, 1)");
+  need(decoder == "gru" || decoder == "mlp" || decoder == "music", "decoder must be gru, mlp or music");
   need(enc_out_length() > 0, "window too short for the encoder");
 }
 
@@ -36,6 +38,8 @@ std::string CAUPredictorOptions::to_json() const {
   nlohmann::json j{{"in_channels", in_channels}, {"window", window}, {"enc_channels", enc_channels},
                    {"kernel", kernel},           {"stride", stride}, {"m_dim", m_dim},
                    {"emb_dim", emb_dim},         {"hidden", hidden}, {"vocab", vocab}};
+  if (dropout != 0) j["dropout"] = dropout;
+  if (decoder != "gru") j["decoder"] = decoder;
   return j.dump();
 }
 
@@ -52,6 +56,8 @@ CAUPredictorOptions CAUPredictorOptions::from_json(const std::string& s) {
     o.emb_dim = j.at("emb_dim");
     o.hidden = j.at("hidden");
     o.vocab = j.at("vocab");
+    o.dropout = j.value("dropout", 0.0);
+    o.decoder = j.value("decoder", std::string("gru"));
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("CAUPredictorOptions: bad config JSON (") + e.what() + ")");
   }
@@ -78,15 +84,26 @@ Tensor MusicEncoder::forward(const Tensor& x) {
   return mlp->forward(h);                     // [N, M]
 }
 
-CAUPredictor::CAUPredictor(CAUPredictorOptions o, Generator& gen) : Module("CAUPredictor"), options(std::move(o)) {
+// The dropout stream is seeded from the initialiser's seed without drawing from it, so the initial
+// weights do not depend on whether dropout is on.
+CAUPredictor::CAUPredictor(CAUPredictorOptions o, Generator& gen)
+    : Module("CAUPredictor"), options(std::move(o)), noise_(gen.seed() ^ 0xd50d50d5ULL) {
   options.validate();
   const auto& op = options;
   enc = register_module("enc", std::make_shared<MusicEncoder>(op, gen));
-  emb = register_module("emb", std::make_shared<Embedding>(EmbeddingOptions(op.vocab, op.emb_dim), gen));
   const int F = op.m_dim + op.emb_dim;
-  fuse = register_module("fuse", std::make_shared<Sequential>(std::initializer_list<std::shared_ptr<Module>>{
-                                     std::make_shared<Linear>(LinearOptions(F, F), gen), std::make_shared<ReLU>()}));
-  gru = register_module("gru", std::make_shared<GRU>(GRUOptions(F, op.hidden), gen));
+  if (op.decoder != "music") {  // the one-to-one baseline never sees the previous unit
+    emb = register_module("emb", std::make_shared<Embedding>(EmbeddingOptions(op.vocab, op.emb_dim), gen));
+    fuse = register_module("fuse", std::make_shared<Sequential>(std::initializer_list<std::shared_ptr<Module>>{
+                                       std::make_shared<Linear>(LinearOptions(F, F), gen), std::make_shared<ReLU>()}));
+  }
+  if (op.decoder == "gru") {
+    gru = register_module("gru", std::make_shared<GRU>(GRUOptions(F, op.hidden), gen));
+  } else {
+    const int in = op.decoder == "music" ? op.m_dim : F;
+    dec = register_module("dec", std::make_shared<Sequential>(std::initializer_list<std::shared_ptr<Module>>{
+                                     std::make_shared<Linear>(LinearOptions(in, op.hidden), gen), std::make_shared<ReLU>()}));
+  }
   out = register_module("out", std::make_shared<Linear>(LinearOptions(op.hidden, op.vocab), gen));
 }
 
@@ -97,13 +114,17 @@ Tensor CAUPredictor::encode(const Tensor& windows) {
   return enc->forward(windows);
 }
 
+Tensor CAUPredictor::drop(const Tensor& x) {
+  return options.dropout > 0 && is_training() ? dropout(x, static_cast<real>(options.dropout), noise_, true) : x;
+}
+
 Tensor CAUPredictor::fuse_inputs(const Tensor& m, IdSpan y_prev, index_t B, index_t T) {
   for (int y : y_prev)
     if (y < 0 || y >= options.vocab)
       throw std::invalid_argument("CAUPredictor: token id " + std::to_string(y) + " outside [0, " +
                                   std::to_string(options.vocab) + ")");
-  Tensor e = emb->forward(y_prev, {B, T});              // [B, T, E]
-  return fuse->forward(concat({m, e}, 2));              // [B, T, M+E]
+  Tensor e = drop(emb->forward(y_prev, {B, T}));        // [B, T, E]
+  return fuse->forward(concat({drop(m), e}, 2));        // [B, T, M+E]
 }
 
 Tensor CAUPredictor::forward(const Tensor& windows, IdSpan y_prev) {
@@ -115,9 +136,14 @@ Tensor CAUPredictor::forward(const Tensor& windows, IdSpan y_prev) {
     throw std::invalid_argument("CAUPredictor: " + std::to_string(y_prev.size()) + " previous tokens for " +
                                 std::to_string(B) + "×" + std::to_string(T) + " steps");
   Tensor m = enc->forward(reshape(windows, {B * T, options.in_channels, options.window}));  // [B·T, M]
-  Tensor z = fuse_inputs(reshape(m, {B, T, options.m_dim}), y_prev, B, T);                 // [B, T, F]
-  Tensor h = gru->forward(z, Tensor()).first;                                              // [B, T, H]
-  return log_softmax(out->forward(h), -1);                                                 // [B, T, V]
+  Tensor h;                                                                                // [B, T, H]
+  if (options.decoder == "music") {
+    h = dec->forward(reshape(drop(m), {B, T, options.m_dim}));
+  } else {
+    Tensor z = fuse_inputs(reshape(m, {B, T, options.m_dim}), y_prev, B, T);               // [B, T, F]
+    h = gru ? gru->forward(z, Tensor()).first : dec->forward(z);
+  }
+  return log_softmax(out->forward(drop(h)), -1);                                                 // [B, T, V]
 }
 
 std::pair<Tensor, Tensor> CAUPredictor::step(const Tensor& m_t, IdSpan y_prev, const Tensor& h) {
@@ -128,6 +154,11 @@ std::pair<Tensor, Tensor> CAUPredictor::step(const Tensor& m_t, IdSpan y_prev, c
   if (static_cast<index_t>(y_prev.size()) != B)
     throw std::invalid_argument("CAUPredictor::step: " + std::to_string(y_prev.size()) + " previous tokens for batch " +
                                 std::to_string(B));
+  if (!gru) {  // the stateless decoders
+    Tensor in = options.decoder == "music" ? m_t : reshape(fuse_inputs(reshape(m_t, {B, 1, options.m_dim}), y_prev, B, 1),
+                                                          {B, options.m_dim + options.emb_dim});
+    return {log_softmax(out->forward(dec->forward(in)), -1), h};
+  }
   Tensor z = fuse_inputs(reshape(m_t, {B, 1, options.m_dim}), y_prev, B, 1);  // [B, 1, F]
   auto [o, hn] = gru->forward(z, h);                                          // [B, 1, H], [1, B, H]
   Tensor logp = log_softmax(out->forward(reshape(o, {B, options.hidden})), -1);

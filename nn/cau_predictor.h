@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/rng.h"
 #include "nn/gru.h"
 #include "nn/layers.h"
 
@@ -31,6 +32,14 @@ struct CAUPredictorOptions {
   int emb_dim = 128;                           // E
   int hidden = 64;                             // H
   int vocab = 167;                             // V = CAUs + SOD, EOD, NIL
+  // Inverted dropout (training only) on the music code m_t, the unit embedding and the GRU output;
+  // 0 = none, as in the paper. Written into the config JSON only when non-zero.
+  double dropout = 0;
+  // The decoder after the fusion: "gru" (ChoreoNet); the paper's two baselines are "mlp" (the
+  // non-recurrent model: [m_t, emb(y_{t−1})] → Linear(F, H) + ReLU, no state) and "music" (the
+  // one-to-one model: m_t alone → Linear(M, H) + ReLU, no previous unit). Written into the config
+  // JSON only when not "gru".
+  std::string decoder = "gru";
   int sod() const { return vocab - 3; }
   int eod() const { return vocab - 2; }
   int nil() const { return vocab - 1; }
@@ -66,10 +75,13 @@ class CAUPredictor : public Module {
   std::shared_ptr<MusicEncoder> enc;
   std::shared_ptr<Embedding> emb;
   std::shared_ptr<Sequential> fuse;
-  std::shared_ptr<GRU> gru;
+  std::shared_ptr<GRU> gru;         // decoder "gru"
+  std::shared_ptr<Sequential> dec;  // decoders "mlp" and "music"
   std::shared_ptr<Linear> out;
 
  private:
+  Tensor drop(const Tensor& x);  // dropout with the model's own noise stream
+  Generator noise_;
   // [B, T, M] and [B, T, E] -> fused [B, T, M+E]
   Tensor fuse_inputs(const Tensor& m, IdSpan y_prev, index_t B, index_t T);
 };

@@ -9,16 +9,17 @@
 //
 // Dims: C = 14 feature channels at 100 fps, W = 1000 window frames (10 s), T steps, B sequences.
 #pragma once
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "apps/choreography.h"
+#include "apps/method/choreography.h"
 #include "core/rng.h"
 #include "core/tensor.h"
 #include "nn/cau_predictor.h"
 
-namespace choreo::app {
+namespace choreo::method {
 
 // A song's model input: [frames][14] at 100 fps, time-major (audio::SongFeatures::model_input()).
 struct MusicMatrix {
@@ -46,8 +47,17 @@ struct Stage1TrainOptions {
   int batch = 8;
   double lr = 1e-3;  // RMSprop
   double clip = 5.0;
+  double weight_decay = 0;  // RMSprop's L2 term
   std::uint64_t seed = 0;
+  // Augmentation of the training windows (all off = the paper's training), drawn per sequence:
+  bool transpose = false;   // roll the 12 chroma bins by a random 0..11 semitones
+  double stretch = 0;       // read the window at a rate 1 ± stretch (uniform), about its centre
+  double jitter_s = 0;      // move every window centre by ± jitter_s (uniform, per step)
 };
+
+// Augmented window: like music_window, but chroma bins rolled by `semitones` and frames read at
+// `rate` × the song's speed about the centre (nearest frame).
+void music_window_augmented(const MusicMatrix& m, double center_s, int window, int semitones, double rate, real* out);
 
 struct Stage1Report {
   double train_nll = 0, val_nll = 0, val_accuracy = 0, val_top5 = 0;
@@ -75,10 +85,24 @@ struct GenerateOptions {
   std::uint64_t seed = 0;
 };
 
+// What the decoder asks of a stage-1 model: fill `logp` [V] with the log-probabilities of the next
+// unit when the dance is at beat `beat` and the previous unit was `prev` (SOD first). Called once
+// per chosen unit, in order, so a recurrent model can keep its state between calls.
+using NextUnitScores = std::function<void(int beat, int prev, std::vector<double>& logp)>;
+
+// The decoding rule shared by every stage-1 model and baseline: at beat b (starting at 0) the
+// candidates are the allowed CAUs of the style that fit in the beats left (the unit's last beat must
+// be one of the n_beats), never the previous unit again, an intro/outro pose (X-0-N) only first; it
+// samples among the top-k candidates at `temperature` (0: the best), then b += beats(unit), until
+// nothing fits.
+std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Vocabulary& vocab, int n_beats,
+                                        const std::vector<bool>& allowed, const std::vector<int>& unit_beats,
+                                        const GenerateOptions& opt);
+
 // Walks the song's beats; `allowed[token]` says which CAUs stage 2 can dance (have motion);
 // `unit_beats[token]` is each CAU's length in beats.
 std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
                                           const std::vector<double>& beats, const std::vector<bool>& allowed,
                                           const std::vector<int>& unit_beats, const GenerateOptions& opt);
 
-}  // namespace choreo::app
+}  // namespace choreo::method

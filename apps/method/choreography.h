@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace choreo::app {
+namespace choreo::method {
 
 struct Vocabulary {
   std::vector<std::string> tags;   // id -> tag; the last three are SOD, EOD, NIL
@@ -40,4 +40,4 @@ std::vector<ExpertDance> load_expert_dances(const std::string& choreonet_dir);
 // CAU tags in movement_interval.csv order (duplicates dropped), and each CAU's beat count.
 std::vector<std::string> load_cau_tags(const std::string& choreonet_dir, std::map<std::string, int>* beats = nullptr);
 
-}  // namespace choreo::app
+}  // namespace choreo::method

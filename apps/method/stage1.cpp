@@ -1,6 +1,6 @@
 // Stage 1: training the CAU predictor on expert dances and generating unit sequences for new music
 // (see stage1.h for the scheme).
-#include "apps/stage1.h"
+#include "apps/method/stage1.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,12 +10,12 @@
 #include <map>
 #include <stdexcept>
 
-#include "apps/progress.h"
+#include "apps/method/progress.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/optim.h"
 
-namespace choreo::app {
+namespace choreo::method {
 
 void music_window(const MusicMatrix& m, double center_s, int window, real* out) {
   const int C = m.channels;
@@ -25,6 +25,20 @@ void music_window(const MusicMatrix& m, double center_s, int window, real* out) 
     for (int w = 0; w < window; ++w) {
       const int t = first + w;
       row[w] = (t >= 0 && t < m.frames) ? static_cast<real>(m.x[static_cast<size_t>(t) * C + c]) : real(0);
+    }
+  }
+}
+
+void music_window_augmented(const MusicMatrix& m, double center_s, int window, int semitones, double rate, real* out) {
+  const int C = m.channels;
+  const double center = center_s * 100.0;
+  for (int w = 0; w < window; ++w) {
+    const int t = static_cast<int>(std::lround(center + (w - window / 2) * rate));
+    for (int c = 0; c < C; ++c) {
+      // Channels 0..11 are the chroma bins (audio/features.h): a transposition rolls them.
+      const int src = c < 12 ? (c + semitones) % 12 : c;
+      out[static_cast<size_t>(c) * window + w] =
+          (t >= 0 && t < m.frames) ? static_cast<real>(m.x[static_cast<size_t>(t) * C + src]) : real(0);
     }
   }
 }
@@ -70,9 +84,10 @@ namespace {
 constexpr int kIgnore = -100;
 
 // Packs sequences [first, last) of `order` into windows [B, T, C, W], y_prev and targets (padded
-// steps: target kIgnore).
+// steps: target kIgnore). With `aug` (training), windows are augmented as its options say.
 void make_batch(const std::vector<TrainingSequence>& seqs, const std::vector<int>& order, size_t first, size_t last,
-                const nn::CAUPredictorOptions& o, Tensor& windows, std::vector<int>& y_prev, std::vector<int>& target) {
+                const nn::CAUPredictorOptions& o, Tensor& windows, std::vector<int>& y_prev, std::vector<int>& target,
+                const Stage1TrainOptions* aug = nullptr, Generator* gen = nullptr) {
   const index_t B = static_cast<index_t>(last - first);
   index_t T = 0;
   for (size_t i = first; i < last; ++i) T = std::max<index_t>(T, static_cast<index_t>(seqs[static_cast<size_t>(order[i])].target.size()));
@@ -82,8 +97,17 @@ void make_batch(const std::vector<TrainingSequence>& seqs, const std::vector<int
   const index_t win = o.in_channels * o.window;
   for (index_t b = 0; b < B; ++b) {
     const TrainingSequence& q = seqs[static_cast<size_t>(order[first + static_cast<size_t>(b)])];
+    const bool augment = aug && (aug->transpose || aug->stretch > 0 || aug->jitter_s > 0);
+    const int semitones = augment && aug->transpose ? static_cast<int>(gen->randint(12)) : 0;
+    const double rate = augment && aug->stretch > 0 ? 1 + aug->stretch * (2 * gen->uniform() - 1) : 1.0;
     for (size_t t = 0; t < q.target.size(); ++t) {
-      music_window(*q.music, q.centers_s[t], o.window, windows.data() + (b * T + static_cast<index_t>(t)) * win);
+      real* dst = windows.data() + (b * T + static_cast<index_t>(t)) * win;
+      if (!augment) {
+        music_window(*q.music, q.centers_s[t], o.window, dst);
+      } else {
+        const double jitter = aug->jitter_s > 0 ? aug->jitter_s * (2 * gen->uniform() - 1) : 0.0;
+        music_window_augmented(*q.music, q.centers_s[t] + jitter, o.window, semitones, rate, dst);
+      }
       y_prev[static_cast<size_t>(b * T) + t] = q.y_prev[t];
       target[static_cast<size_t>(b * T) + t] = q.target[t];
     }
@@ -132,6 +156,7 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
   Generator gen(opt.seed ^ 0x5eedc0deULL);
   RMSpropOptions ro;
   ro.lr = opt.lr;
+  ro.weight_decay = opt.weight_decay;
   RMSprop rms(model.named_parameters(), ro);
   model.train();
   Stage1Report rep;
@@ -146,7 +171,7 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
       const size_t e = std::min(train.size(), s + static_cast<size_t>(opt.batch));
       Tensor windows;
       std::vector<int> y_prev, target;
-      make_batch(train, order, s, e, model.options, windows, y_prev, target);
+      make_batch(train, order, s, e, model.options, windows, y_prev, target, &opt, &gen);
       rms.zero_grad();
       Tensor logp = model.forward(windows, y_prev);
       Tensor loss = nll_loss(reshape(logp, Shape{logp.size(0) * logp.size(1), logp.size(2)}), target, kIgnore);
@@ -169,20 +194,18 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
   return rep;
 }
 
-std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
-                                          const std::vector<double>& beats, const std::vector<bool>& allowed_in,
-                                          const std::vector<int>& unit_beats, const GenerateOptions& opt) {
-  NoGradGuard ng;
-  model.eval();
+std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Vocabulary& vocab, int n_beats,
+                                        const std::vector<bool>& allowed_in, const std::vector<int>& unit_beats,
+                                        const GenerateOptions& opt) {
   const int V = vocab.size();
   if (static_cast<int>(allowed_in.size()) != V || static_cast<int>(unit_beats.size()) != V)
-    throw std::invalid_argument("generate_units: allowed/unit_beats must cover the vocabulary");
+    throw std::invalid_argument("decode_units: allowed/unit_beats must cover the vocabulary");
   std::string style = opt.style;
   auto type_of = [&](int tok) { return vocab.tags[static_cast<size_t>(tok)].substr(0, 1); };
   // "X-0-N" units are the dataset's intro/outro poses: a dance may open with one, never repeat them.
   auto is_pose = [&](int tok) { return vocab.tags[static_cast<size_t>(tok)].find("-0-") != std::string::npos; };
-  // A style can be danced only if the pack has enough of its moves (the waltz clips, in the
-  // dataset's missing 20.c3d, are absent: only its two poses remain).
+  // A style can be danced only if enough of its moves are allowed (with a motion pack: the waltz
+  // clips, in the dataset's missing 20.c3d, are absent, so only its two poses remain).
   std::map<std::string, int> moves_per_style;
   for (int tok = 0; tok < V; ++tok)
     if (vocab.is_cau(tok) && allowed_in[static_cast<size_t>(tok)] && !is_pose(tok)) moves_per_style[type_of(tok)]++;
@@ -192,17 +215,12 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
                              " moves of that dance type (need " + std::to_string(kMinMoves) + ")");
   Generator gen(opt.seed);
   std::vector<GeneratedUnit> out;
-  Tensor h;
+  std::vector<double> logp(static_cast<size_t>(V));
   int prev = vocab.sod();
   int b = 0;
-  const int n_beats = static_cast<int>(beats.size());
-  Tensor window = Tensor::empty({1, model.options.in_channels, model.options.window});
   while (b < n_beats - 1) {
-    music_window(music, beats[static_cast<size_t>(b)], model.options.window, window.data());
-    Tensor m = model.encode(window);
-    auto [logp, h_next] = model.step(m, {prev}, h);
-    h = h_next;
-    // Candidates: CAUs with motion, of the style, that fit in the remaining beats.
+    scores(b, prev, logp);
+    // Candidates: allowed CAUs of the style that fit in the remaining beats.
     std::vector<std::pair<double, int>> cand;
     for (int tok = 0; tok < V; ++tok) {
       if (!vocab.is_cau(tok) || !allowed_in[static_cast<size_t>(tok)]) continue;
@@ -211,7 +229,7 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
       if (tok == prev || (is_pose(tok) && !out.empty())) continue;
       const int nb = unit_beats[static_cast<size_t>(tok)];
       if (nb <= 0 || b + nb > n_beats - 1) continue;  // the unit's last beat must be a tracked beat
-      cand.push_back({static_cast<double>(logp.data()[tok]), tok});
+      cand.push_back({logp[static_cast<size_t>(tok)], tok});
     }
     if (cand.empty()) break;  // nothing fits the remaining beats: the dance ends
     std::sort(cand.begin(), cand.end(), [](auto& x, auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
@@ -243,4 +261,24 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
   return out;
 }
 
-}  // namespace choreo::app
+std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
+                                          const std::vector<double>& beats, const std::vector<bool>& allowed,
+                                          const std::vector<int>& unit_beats, const GenerateOptions& opt) {
+  NoGradGuard ng;
+  model.eval();
+  if (model.options.vocab != vocab.size())
+    throw std::invalid_argument("generate_units: the model predicts " + std::to_string(model.options.vocab) +
+                                " units, the vocabulary has " + std::to_string(vocab.size()));
+  Tensor h;
+  Tensor window = Tensor::empty({1, model.options.in_channels, model.options.window});
+  auto scores = [&](int b, int prev, std::vector<double>& logp) {
+    music_window(music, beats[static_cast<size_t>(b)], model.options.window, window.data());
+    Tensor m = model.encode(window);
+    auto [lp, h_next] = model.step(m, {prev}, h);
+    h = h_next;
+    for (size_t t = 0; t < logp.size(); ++t) logp[t] = static_cast<double>(lp.data()[t]);
+  };
+  return decode_units(scores, vocab, static_cast<int>(beats.size()), allowed, unit_beats, opt);
+}
+
+}  // namespace choreo::method

@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "apps/stage1.h"
+#include "apps/method/stage1.h"
 
-namespace choreo::app {
+namespace choreo::method {
 
 struct SongInput {
   std::string path;
@@ -20,4 +20,4 @@ struct SongInput {
 // cache_dir empty: no cache.
 SongInput analyse_song(const std::string& path, const std::string& cache_dir = "");
 
-}  // namespace choreo::app
+}  // namespace choreo::method

@@ -1,5 +1,5 @@
 // See song_features.h.
-#include "apps/song_features.h"
+#include "apps/method/song_features.h"
 
 #include <filesystem>
 #include <functional>
@@ -11,7 +11,7 @@
 
 namespace fs = std::filesystem;
 
-namespace choreo::app {
+namespace choreo::method {
 namespace {
 
 std::string cache_key(const std::string& path) {
@@ -72,4 +72,4 @@ SongInput analyse_song(const std::string& path, const std::string& cache_dir) {
   return s;
 }
 
-}  // namespace choreo::app
+}  // namespace choreo::method

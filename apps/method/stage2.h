@@ -18,7 +18,7 @@
 #include "motion/stitch.h"
 #include "nn/inpaint_net.h"
 
-namespace choreo::app {
+namespace choreo::method {
 
 constexpr int kWindow = 192, kGapStart = 64, kGap = 64;
 
@@ -35,6 +35,11 @@ void write_gap(motion::Motion& m, int start, int gap_start, int gap_len, const f
 // Replaces every transition's linear blend by the networks' inpainting (windows at the dance's
 // ends are clamped). Deterministic.
 void inpaint_transitions(motion::StitchedDance& dance, InpaintModels& models);
+
+// Solves every .c3d capture in `raw_c3d_dir`, in name order (results must not depend on the file
+// system's order), into `train`, except the one whose stem is `val_name`, which goes to `val`.
+void load_captures(const std::string& raw_c3d_dir, const std::string& val_name, std::vector<motion::Motion>* train,
+                   std::vector<motion::Motion>* val);
 
 struct InpaintTrainOptions {
   int steps = 300;
@@ -59,9 +64,5 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<motion::Mot
                             const std::vector<motion::Motion>& val, const InpaintTrainOptions& opt);
 InpaintReport evaluate_inpaint(InpaintModels& models, const std::vector<motion::Motion>& val);
 
-// Saves/loads the pair as <prefix>_joint.safetensors and <prefix>_root.safetensors.
-void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
-                         const std::map<std::string, std::string>& metadata);
-InpaintModels load_inpaint_models(const std::string& prefix);
 
-}  // namespace choreo::app
+}  // namespace choreo::method

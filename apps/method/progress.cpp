@@ -1,9 +1,9 @@
 // See progress.h.
-#include "apps/progress.h"
+#include "apps/method/progress.h"
 
 #include <cstdio>
 
-namespace choreo::app {
+namespace choreo::method {
 
 Progress::Progress(std::string what, long total)
     : what_(std::move(what)), total_(total), start_(std::chrono::steady_clock::now()), last_print_(start_) {}
@@ -31,4 +31,4 @@ void Progress::done() {
   std::fprintf(stderr, "\n%s: done, %ld steps in %.1f s\n", what_.c_str(), done_, elapsed);
 }
 
-}  // namespace choreo::app
+}  // namespace choreo::method

@@ -1,5 +1,5 @@
 // Readers for the expert choreographies and the CAU list (see choreography.h).
-#include "apps/choreography.h"
+#include "apps/method/choreography.h"
 
 #include <fstream>
 #include <sstream>
@@ -9,7 +9,7 @@
 
 #include "core/io.h"
 
-namespace choreo::app {
+namespace choreo::method {
 
 Vocabulary Vocabulary::from_tags(const std::vector<std::string>& cau_tags) {
   Vocabulary v;
@@ -120,4 +120,4 @@ std::vector<std::string> load_cau_tags(const std::string& dir, std::map<std::str
   return tags;
 }
 
-}  // namespace choreo::app
+}  // namespace choreo::method

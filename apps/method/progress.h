@@ -4,7 +4,7 @@
 #include <chrono>
 #include <string>
 
-namespace choreo::app {
+namespace choreo::method {
 
 class Progress {
  public:
@@ -20,4 +20,4 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 
-}  // namespace choreo::app
+}  // namespace choreo::method

@@ -1,19 +1,24 @@
 // Stage 2 inpainting: motion windows <-> network tensors, training, evaluation against linear
 // blending, and filling a stitched dance's transitions (see stage2.h).
-#include "apps/stage2.h"
+#include "apps/method/stage2.h"
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <iostream>
 #include <stdexcept>
 
-#include "apps/progress.h"
+#include "apps/method/progress.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/optim.h"
-#include "core/safetensors.h"
 #include "motion/blend.h"
+#include "motion/quat.h"
+#include "motion/solver.h"
 
-namespace choreo::app {
+namespace fs = std::filesystem;
+
+namespace choreo::method {
 
 using Eigen::AngleAxisd;
 using Eigen::Quaterniond;
@@ -133,19 +138,14 @@ std::vector<float> row(const Tensor& t, index_t n) {
   return std::vector<float>(t.data() + n * per, t.data() + (n + 1) * per);
 }
 
-double angle_deg(const Quaterniond& a, const Quaterniond& b) {
-  const double d = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
-  return 2.0 * std::acos(d) * 180.0 / M_PI;
-}
-
 // Gap errors of `test` against `truth`: mean joint angle (deg) and root position error (mm).
 void gap_errors(const Motion& truth, const Motion& test, int gs, int len, double* deg, double* mm) {
   double a = 0, p = 0;
   for (int f = gs; f < gs + len; ++f) {
-    for (int j = 1; j < truth.joints(); ++j) a += angle_deg(truth.q(f, j), test.q(f, j));
+    for (int j = 1; j < truth.joints(); ++j) a += motion::geodesic(truth.q(f, j), test.q(f, j));
     p += (truth.root_pos[static_cast<size_t>(f)] - test.root_pos[static_cast<size_t>(f)]).norm();
   }
-  *deg = a / (len * (truth.joints() - 1));
+  *deg = a * (180.0 / M_PI) / (len * (truth.joints() - 1));
   *mm = p / len;
 }
 
@@ -182,6 +182,20 @@ void inpaint_transitions(motion::StitchedDance& dance, InpaintModels& models) {
   for (index_t n = 0; n < N; ++n) {
     const auto* tw = todo[static_cast<size_t>(n)];
     write_gap(m, tw->gap_start - kGapStart, tw->gap_start, kGap, row(jo, n).data(), row(ro, n).data());
+  }
+}
+
+void load_captures(const std::string& raw_c3d_dir, const std::string& val_name, std::vector<Motion>* train,
+                   std::vector<Motion>* val) {
+  if (!fs::is_directory(raw_c3d_dir)) throw std::runtime_error(raw_c3d_dir + ": no such folder");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(raw_c3d_dir))
+    if (e.path().extension() == ".c3d") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) {
+    std::cerr << "stage 2: solving " << f << "\n";
+    motion::SolvedCapture cap = motion::solve_c3d(f);
+    (fs::path(f).stem() == val_name ? val : train)->push_back(std::move(cap.motion));
   }
 }
 
@@ -284,30 +298,4 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
   return ev;
 }
 
-void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
-                         const std::map<std::string, std::string>& metadata) {
-  auto meta_j = metadata, meta_r = metadata;
-  meta_j["part"] = "joint";
-  meta_j["options"] = models.joint->options.to_json();
-  meta_r["part"] = "root";
-  meta_r["options"] = models.root->options.to_json();
-  models.joint->save(prefix + "_joint.safetensors", meta_j);
-  models.root->save(prefix + "_root.safetensors", meta_r);
-}
-
-InpaintModels load_inpaint_models(const std::string& prefix) {
-  InpaintModels models;
-  Generator gen(0);
-  for (const char* part : {"joint", "root"}) {
-    const std::string path = prefix + "_" + part + ".safetensors";
-    SafetensorsFile f = load_safetensors(path);
-    auto it = f.metadata.find("options");
-    if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");
-    auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
-    net->load_state_dict(f);
-    (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
-  }
-  return models;
-}
-
-}  // namespace choreo::app
+}  // namespace choreo::method

@@ -1,0 +1,29 @@
+// See perform.h.
+#include "apps/method/perform.h"
+
+#include <stdexcept>
+
+namespace choreo::method {
+
+std::vector<bool> units_with_motion(const Vocabulary& vocab, const motion::MotionPack& pack) {
+  std::vector<bool> allowed(static_cast<size_t>(vocab.size()), false);
+  for (int t = 0; t < vocab.size(); ++t)
+    allowed[static_cast<size_t>(t)] = vocab.is_cau(t) && pack.has(vocab.tags[static_cast<size_t>(t)]);
+  return allowed;
+}
+
+motion::StitchedDance perform_units(const std::vector<GeneratedUnit>& units, const std::vector<double>& beats,
+                                    const motion::MotionPack& pack, InpaintModels* inpaint) {
+  if (units.empty()) throw std::invalid_argument("perform_units: no units");
+  std::vector<std::string> tags;
+  for (const auto& u : units) tags.push_back(u.tag);
+  const int first = units.front().first_beat, last = units.back().first_beat + units.back().beats;
+  if (first < 0 || last > static_cast<int>(beats.size()) - 1)
+    throw std::invalid_argument("perform_units: the units run past the song's beats");
+  std::vector<double> beat_times(beats.begin() + first, beats.begin() + last + 1);
+  motion::StitchedDance dance = motion::stitch_dance(pack, tags, beat_times);
+  if (inpaint && inpaint->loaded()) inpaint_transitions(dance, *inpaint);
+  return dance;
+}
+
+}  // namespace choreo::method

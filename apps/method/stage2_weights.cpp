@@ -1,0 +1,37 @@
+// See stage2_weights.h.
+#include "apps/method/stage2_weights.h"
+
+#include <stdexcept>
+
+#include "core/rng.h"
+#include "core/safetensors.h"
+
+namespace choreo::method {
+
+void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
+                         const std::map<std::string, std::string>& metadata) {
+  auto meta_j = metadata, meta_r = metadata;
+  meta_j["part"] = "joint";
+  meta_j["options"] = models.joint->options.to_json();
+  meta_r["part"] = "root";
+  meta_r["options"] = models.root->options.to_json();
+  models.joint->save(prefix + "_joint.safetensors", meta_j);
+  models.root->save(prefix + "_root.safetensors", meta_r);
+}
+
+InpaintModels load_inpaint_models(const std::string& prefix) {
+  InpaintModels models;
+  Generator gen(0);
+  for (const char* part : {"joint", "root"}) {
+    const std::string path = prefix + "_" + part + ".safetensors";
+    SafetensorsFile f = load_safetensors(path);
+    auto it = f.metadata.find("options");
+    if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");
+    auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
+    net->load_state_dict(f);
+    (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
+  }
+  return models;
+}
+
+}  // namespace choreo::method

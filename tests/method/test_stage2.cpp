@@ -1,0 +1,56 @@
+// Stage 2's tensors on a procedural dance: a window written back into its own gap restores the
+// motion (rotations and the root path), and windows past the motion's ends repeat its end frames.
+#include <catch2/catch.hpp>
+
+#include "apps/method/stage2.h"
+#include "motion/quat.h"
+#include "tests/motion/procedural.h"
+
+using namespace choreo;
+using namespace choreo::method;
+
+TEST_CASE("motion_window then write_gap restores a damaged gap", "[method]") {
+  const motion::Motion m = test::procedural_dance(400);
+  const int J = m.joints(), Pj = 4 * (J - 1);
+  const int start = 100, gs = start + kGapStart;
+  std::vector<float> joint(static_cast<size_t>(kWindow * Pj)), root(kWindow * 7);
+  motion_window(m, start, joint.data(), root.data());
+
+  motion::Motion damaged = m;
+  for (int f = gs; f < gs + kGap; ++f) {
+    damaged.root_pos[static_cast<size_t>(f)] += Eigen::Vector3d(500, -300, 80);
+    for (int j = 0; j < J; ++j) damaged.q(f, j) = Eigen::Quaterniond::Identity();
+  }
+  write_gap(damaged, start, gs, kGap, joint.data(), root.data());
+  double worst_deg = 0, worst_mm = 0;
+  for (int f = 0; f < m.frames(); ++f) {
+    for (int j = 0; j < J; ++j) worst_deg = std::max(worst_deg, motion::geodesic(m.q(f, j), damaged.q(f, j)) * 180 / M_PI);
+    worst_mm = std::max(worst_mm, (m.root_pos[static_cast<size_t>(f)] - damaged.root_pos[static_cast<size_t>(f)]).norm());
+  }
+  CHECK(worst_deg < 1e-3);  // float storage of unit quaternions
+  CHECK(worst_mm < 1e-2);   // float storage of cm-per-frame displacements
+
+  // Only the gap is written: a window with a zeroed gap changes nothing outside it.
+  motion::Motion other = m;
+  std::fill(joint.begin(), joint.end(), 0.0f);
+  std::fill(root.begin(), root.end(), 0.0f);
+  write_gap(other, start, gs, kGap, joint.data(), root.data());
+  for (int f : {0, gs - 1, gs + kGap, m.frames() - 1})
+    for (int j = 0; j < J; ++j) CHECK((m.q(f, j).coeffs() - other.q(f, j).coeffs()).norm() == 0);
+  CHECK_THROWS(write_gap(other, -kGapStart, 0, kGap, joint.data(), root.data()));  // no frame before the gap
+}
+
+TEST_CASE("motion_window repeats the end frames past the motion's edges", "[method]") {
+  const motion::Motion m = test::procedural_dance(150);
+  const int Pj = 4 * (m.joints() - 1);
+  std::vector<float> joint(static_cast<size_t>(kWindow * Pj)), root(kWindow * 7);
+  motion_window(m, -20, joint.data(), root.data());
+  for (int t = 1; t <= 20; ++t)  // frames -19 .. 0 are all frame 0
+    for (int p = 0; p < Pj; ++p) REQUIRE(joint[static_cast<size_t>(t * Pj + p)] == joint[static_cast<size_t>(p)]);
+  for (int t = 0; t <= 20; ++t)  // and frame 0 has no displacement from its (clamped) predecessor
+    for (int k = 0; k < 3; ++k) REQUIRE(root[static_cast<size_t>(t * 7 + k)] == 0.0f);
+  // frames 150 .. 171 are all frame 149
+  for (int t = 150 + 20; t < kWindow; ++t)
+    for (int p = 0; p < Pj; ++p)
+      REQUIRE(joint[static_cast<size_t>(t * Pj + p)] == joint[static_cast<size_t>((149 + 20) * Pj + p)]);
+}
