@@ -10,8 +10,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/assets.h"
 #include "apps/cli.h"
 #include "apps/dance_page.h"
+#include "apps/timeline.h"
 #include "apps/method/perform.h"
 #include "apps/method/song_features.h"
 #include "apps/method/stage1.h"
@@ -28,11 +30,6 @@ using namespace choreo::method;
 
 namespace {
 
-std::string assets_dir() {
-  if (const char* env = std::getenv("CHOREO_ASSETS")) return env;
-  return fs::path(motion::MotionPack::default_dir()).parent_path().string();
-}
-
 int run_dance(const std::vector<std::string>& argv) {
   cli::Args args("dance",
                  "Choreograph SONG: writes DIR/timeline.json (the CAU sequence on the music's beats),\n"
@@ -48,31 +45,18 @@ int run_dance(const std::vector<std::string>& argv) {
               "linear")
       .option("--inpaint", "PREFIX", "stage-2 weights PREFIX_joint/_root.safetensors (from choreo train-inpaint)",
               "<assets>/models/inpaint")
-      .option("--style", "S", "dance type: C (cha cha), R (rumba), T (tango), W (waltz) or auto", "auto")
-      .option("--temperature", "X", "sampling temperature over the top-k units (0 = greedy)", "0.7")
-      .option("--top-k", "K", "sample among the K most likely units", "5")
-      .option("--seed", "S", "seed for the unit sampling (same seed, same dance)", "0")
       .threads("2");
+  add_generation_options(args);
   if (!args.parse(argv)) return 0;
   const std::string song = args.positionals()[0];
   const std::string out = args.get("-o");
-  const std::string assets = assets_dir();
-  auto dflt = [&](const std::string& opt, const std::string& rel) {
-    const std::string v = args.get(opt);
-    return v.rfind("<assets>", 0) == 0 ? assets + "/" + rel : v;
-  };
-  const std::string model_path = dflt("--model", "models/cau.safetensors");
-  const std::string pack_dir = dflt("--pack", "pack");
-  const std::string inpaint_prefix = dflt("--inpaint", "models/inpaint");
+  const std::string model_path = resolve_asset(args.get("--model"));
+  const std::string pack_dir = resolve_asset(args.get("--pack"));
+  const std::string inpaint_prefix = resolve_asset(args.get("--inpaint"));
   const std::string transition = args.get("--transition");
   if (transition != "inpaint" && transition != "linear") throw cli::UsageError("--transition must be inpaint or linear");
-  GenerateOptions gopt;
-  gopt.style = args.get("--style");
-  if (gopt.style != "auto" && gopt.style != "C" && gopt.style != "R" && gopt.style != "T" && gopt.style != "W")
-    throw cli::UsageError("--style must be C, R, T, W or auto");
-  gopt.temperature = args.get_double("--temperature", 0, 100);
-  gopt.top_k = args.get_int("--top-k", 1, 1000);
-  gopt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
+  std::vector<std::string> include, exclude;
+  const GenerateOptions gopt = read_generation_options(args, &include, &exclude);
   if (!fs::exists(song)) throw std::runtime_error(song + ": no such file");
   if (fs::exists(out) && !fs::is_directory(out)) throw std::runtime_error(out + ": exists and is not a folder");
 
@@ -89,7 +73,7 @@ int run_dance(const std::vector<std::string>& argv) {
     throw std::runtime_error(song + ": only " + std::to_string(in.beats.size()) + " beats found — too short or no rhythm to dance to");
   std::cerr << "dance: " << in.duration << " s, " << in.beats.size() << " beats, tempo " << in.tempo << " bpm\n";
 
-  const std::vector<bool> allowed = units_with_motion(pred.vocab, pack);
+  const std::vector<bool> allowed = restrict_units(pred.vocab, units_with_motion(pred.vocab, pack), include, exclude);
   std::vector<GeneratedUnit> units = generate_units(*pred.model, pred.vocab, in.music, in.beats, allowed, pred.unit_beats, gopt);
   if (units.empty()) throw std::runtime_error(song + ": no dance unit fits the " + std::to_string(in.beats.size()) + " beats found");
   std::cerr << "dance: " << units.size() << " units, style " << units[0].tag.substr(0, 1) << "\n";
@@ -97,20 +81,16 @@ int run_dance(const std::vector<std::string>& argv) {
   const motion::StitchedDance dance = perform_units(units, in.beats, pack, transition == "inpaint" ? &inpaint : nullptr);
 
   // Timeline.
-  nlohmann::json tl;
-  tl["song"] = fs::path(song).filename().string();
-  tl["duration_s"] = in.duration;
-  tl["tempo_bpm"] = in.tempo;
+  nlohmann::json tl = timeline_json(song, in, units[0].tag.substr(0, 1), gopt, units);
   tl["transition"] = transition;
-  tl["seed"] = gopt.seed;
   tl["fps"] = dance.motion.fps;
   PageData page;
   page.title = fs::path(song).stem().string();
   for (size_t i = 0; i < units.size(); ++i) {
     const GeneratedUnit& u = units[i];
     const double t0 = in.beats[static_cast<size_t>(u.first_beat)], t1 = in.beats[static_cast<size_t>(u.first_beat + u.beats)];
-    tl["units"].push_back({{"tag", u.tag}, {"start_s", t0}, {"end_s", t1}, {"beats", u.beats}, {"first_beat", u.first_beat},
-                           {"first_frame", dance.clips[i].first_frame}, {"frames", dance.clips[i].frames}});
+    tl["units"][i]["first_frame"] = dance.clips[i].first_frame;
+    tl["units"][i]["frames"] = dance.clips[i].frames;
     page.timeline.push_back({u.tag, t0, t1, u.beats});
   }
   page.beats = in.beats;

@@ -21,13 +21,15 @@ int run_train_cau(const std::vector<std::string>& argv) {
               "../shared/data/choreonet")
       .option("-o", "FILE", "where to write the weights (safetensors)", "cau.safetensors")
       .threads("2", "OpenMP threads (results are identical at any count)")
-      .option("--cache", "DIR", "feature cache folder", "build/feature-cache");
+      .option("--cache", "DIR", "feature cache folder", "build/feature-cache")
+      .option("--log", "FILE", "write one JSON line per epoch (epoch, step, train_nll, val_nll, lr)");
   add_stage1_recipe_options(args);
   if (!args.parse(argv)) return 0;
   const std::string data = args.get("--data");
   const std::string out = args.get("-o");
   const app::Stage1Recipe recipe = app::read_stage1_recipe(args);
-  const Stage1TrainOptions& opt = recipe.train;
+  Stage1TrainOptions opt = recipe.train;
+  opt.log_path = args.get("--log");
   const int length = recipe.length;
 
   const Stage1Corpus corpus = load_stage1_corpus(data, args.get("--cache"));

@@ -17,6 +17,7 @@ void add_stage1_recipe_options(cli::Args& args) {
       .flag("--transpose", "augment: roll the chroma by a random number of semitones per sequence")
       .option("--stretch", "X", "augment: read windows at a rate 1 ± X (e.g. 0.08)", "0")
       .option("--jitter", "S", "augment: move window centres by up to ± S seconds", "0")
+      .option("--patience", "N", "early stopping: stop after N epochs without a better validation NLL (0 = off)", "0")
       .option("--seed", "S", "seed of initialisation and batch order", "0");
 }
 
@@ -31,6 +32,7 @@ Stage1Recipe read_stage1_recipe(const cli::Args& args) {
   r.train.jitter_s = args.get_double("--jitter", 0, 5);
   r.train.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
   r.length = args.get_int("--length", 2, 1000);
+  r.train.patience = args.get_int("--patience", 0, 100000);
   r.model.dropout = args.get_double("--dropout", 0, 0.95);
   r.model.hidden = args.get_int("--hidden", 1, 4096);
   r.model.enc_channels.clear();

@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev libsndfile1-dev libkissfft-dev nlohmann-json3-dev catch2   # the design card
   clang libclang-rt-14-dev                                                 # libFuzzer targets
   python3 python3-torch python3-numpy libopenblas0-openmp                  # golden files, PyTorch parity and comparison
+  python3-matplotlib                                                       # the figures in docs/
   aubio-tools                                                              # beat-tracking speed peer
   blender                                                                  # headless BVH import check
 )

@@ -112,18 +112,25 @@ Stage1EvalReport evaluate_stage1_protocol(const Stage1Corpus& corpus, const Stag
 
   for (int f = 0; f < opt.folds; ++f) {
     std::vector<const ExpertDance*> train_dances;
-    std::vector<TrainingSequence> train, val;
-    std::vector<int> test;
+    std::vector<int> test, train_idx;
     for (int i = 0; i < n; ++i) {
+      if (fold[static_cast<size_t>(i)] == f) test.push_back(i);
+      else train_dances.push_back(dances[static_cast<size_t>(i)]), train_idx.push_back(i);
+    }
+    // Early stopping looks at an inner split of the training dances (the last of each type), never
+    // at the fold's held-out dances, whose sequences only report their NLL at the end.
+    const std::vector<bool> inner = opt.train.patience > 0 ? hold_out_last_of_each_type(train_dances)
+                                                           : std::vector<bool>(train_dances.size(), false);
+    std::vector<TrainingSequence> train, inner_val, val;
+    for (size_t k = 0; k < train_idx.size(); ++k) {
+      const DanceWithMusic& d = corpus.with_music[static_cast<size_t>(train_idx[k])];
+      auto seqs = make_sequences(d.dance, d.song.music, vocab, opt.length);
+      (inner[k] ? inner_val : train).insert((inner[k] ? inner_val : train).end(), seqs.begin(), seqs.end());
+    }
+    for (int i : test) {
       const DanceWithMusic& d = corpus.with_music[static_cast<size_t>(i)];
       auto seqs = make_sequences(d.dance, d.song.music, vocab, opt.length);
-      if (fold[static_cast<size_t>(i)] == f) {
-        test.push_back(i);
-        val.insert(val.end(), seqs.begin(), seqs.end());
-      } else {
-        train_dances.push_back(&d.dance);
-        train.insert(train.end(), seqs.begin(), seqs.end());
-      }
+      val.insert(val.end(), seqs.begin(), seqs.end());
     }
     std::cerr << "eval-cau: fold " << f + 1 << "/" << opt.folds << ": " << train_dances.size() << " training dances, "
               << test.size() << " held out\n";
@@ -133,8 +140,7 @@ Stage1EvalReport evaluate_stage1_protocol(const Stage1Corpus& corpus, const Stag
     to.seed = opt.train.seed + static_cast<std::uint64_t>(f);
     Generator init(to.seed);
     nn::CAUPredictor model(mo, init);
-    // The held-out sequences only report their NLL at the end; nothing is chosen on them.
-    Stage1Report tr = train_stage1(model, train, {}, to);
+    Stage1Report tr = train_stage1(model, train, inner_val, to);
     rep.fold_train_nll.push_back(tr.train_nll);
     double vn = 0, va = 0, v5 = 0;
     evaluate_stage1(model, val, &vn, &va, &v5);
@@ -146,7 +152,7 @@ Stage1EvalReport evaluate_stage1_protocol(const Stage1Corpus& corpus, const Stag
       bo.decoder = b.decoder;
       Generator binit(to.seed);
       baseline_models.push_back(std::make_unique<nn::CAUPredictor>(bo, binit));
-      train_stage1(*baseline_models.back(), train, {}, to);
+      train_stage1(*baseline_models.back(), train, inner_val, to);
     }
 
     for (int i : test) {
@@ -217,15 +223,18 @@ Stage1EvalReport evaluate_stage1_protocol(const Stage1Corpus& corpus, const Stag
           rows[baselines[k].sampled].runs[static_cast<size_t>(s)][static_cast<size_t>(i)] = units(gs);
         }
       }
+      h.style_auto = infer_style(model, vocab, d.song.music, beats, allowed);
       GenerateOptions ga = g;
       ga.style = "auto";
-      const TagSequence auto_units = model_units(d.song, beats, ga);
-      h.style_auto = auto_units.empty() ? "" : auto_units[0].substr(0, 1);
+      const auto first = decode_units(predictor_scores(model, d.song.music, beats), vocab, static_cast<int>(beats.size()),
+                                      allowed, unit_beats, ga);
+      h.style_first_unit = first.empty() ? "" : first[0].tag.substr(0, 1);
     }
   }
-  int right = 0;
-  for (const HeldOutDance& h : rep.dances) right += h.style_auto == h.type;
+  int right = 0, right_first = 0;
+  for (const HeldOutDance& h : rep.dances) right += h.style_auto == h.type, right_first += h.style_first_unit == h.type;
   rep.style_accuracy = n ? double(right) / n : 0;
+  rep.style_accuracy_first_unit = n ? double(right_first) / n : 0;
   for (RowCandidates& r : rows) {
     for (const auto& run : r.runs) {
       r.row.single_ref.push_back(corpus_bleu(run, single_ref).bleu);
@@ -267,7 +276,8 @@ std::string stage1_report_markdown(const Stage1EvalReport& r, const std::string&
   int unseen = 0;
   for (const HeldOutDance& h : r.dances) unseen += h.swap_song_unseen;
   o << "\nTeacher-forced NLL, mean over folds: train " << fmt(tn) << ", held out " << fmt(vn) << ". Style chosen by "
-    << "`--style auto` matches the dance's type for " << fmt(100 * r.style_accuracy, 1) << " % of the held-out dances. "
+    << "`--style auto` (from the music) matches the dance's type for " << fmt(100 * r.style_accuracy, 1)
+    << " % of the held-out dances (the first unit's type: " << fmt(100 * r.style_accuracy_first_unit, 1) << " %). "
     << "The other-song control used a song also held out in the same fold for " << unseen << " of " << r.dances.size()
     << " dances (otherwise a training song of the type).\n";
   return o.str();
@@ -285,11 +295,12 @@ std::string stage1_report_json(const Stage1EvalReport& r) {
                          {"bleu_single_mean", row.mean(row.single_ref)}, {"bleu_multi_mean", row.mean(row.multi_ref)}});
   for (const HeldOutDance& h : r.dances)
     j["dances"].push_back({{"name", h.name}, {"type", h.type}, {"fold", h.fold}, {"span_beats", h.span_beats},
-                           {"reference_units", h.reference_units}, {"val_nll", h.val_nll}, {"style_auto", h.style_auto},
+                           {"reference_units", h.reference_units}, {"val_nll", h.val_nll}, {"style_auto", h.style_auto}, {"style_first_unit", h.style_first_unit},
                            {"swap_song", h.swap_song}, {"swap_song_unseen", h.swap_song_unseen}});
   j["fold_train_nll"] = r.fold_train_nll;
   j["fold_val_nll"] = r.fold_val_nll;
   j["style_accuracy"] = r.style_accuracy;
+  j["style_accuracy_first_unit"] = r.style_accuracy_first_unit;
   j["seconds"] = r.seconds;
   return j.dump(1) + "\n";
 }

@@ -48,7 +48,8 @@ struct HeldOutDance {
   std::string name, type, swap_song;    // swap_song: the other song used for the control
   bool swap_song_unseen = false;        // the swap song is held out in the same fold too
   int fold = 0, span_beats = 0, reference_units = 0;
-  std::string style_auto;               // the type chosen with --style auto (greedy)
+  std::string style_auto;               // the type chosen with --style auto (infer_style, from the music)
+  std::string style_first_unit;         // the type of the first unit decoded greedily with no style
   double val_nll = 0;                   // teacher-forced NLL of its sequence
 };
 
@@ -58,6 +59,7 @@ struct Stage1EvalReport {
   std::vector<HeldOutDance> dances;
   std::vector<double> fold_train_nll, fold_val_nll;
   double style_accuracy = 0;            // share of held-out dances whose auto style is their type
+  double style_accuracy_first_unit = 0; // the same for the first-unit rule
   double seconds = 0;
 };
 

@@ -6,8 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <limits>
 #include <numeric>
 #include <map>
+#include <memory>
 #include <stdexcept>
 
 #include "apps/method/progress.h"
@@ -163,6 +166,16 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
   rep.train_sequences = static_cast<int>(train.size());
   rep.val_sequences = static_cast<int>(val.size());
   const size_t steps_per_epoch = (train.size() + static_cast<size_t>(opt.batch) - 1) / static_cast<size_t>(opt.batch);
+  if (opt.patience > 0 && val.empty()) throw std::invalid_argument("stage 1: early stopping needs validation sequences");
+  std::ofstream log;
+  if (!opt.log_path.empty()) {
+    log.open(opt.log_path);
+    if (!log) throw std::runtime_error(opt.log_path + ": cannot write the training log");
+  }
+  const bool every_epoch = !val.empty() && (opt.patience > 0 || log.is_open());
+  std::vector<std::vector<real>> best;  // the best epoch's parameters (early stopping)
+  double best_nll = std::numeric_limits<double>::infinity(), best_acc = 0, best_top5 = 0;
+  int since_best = 0;
   Progress progress("train cau", static_cast<long>(steps_per_epoch) * opt.epochs);
   for (int epoch = 0; epoch < opt.epochs; ++epoch) {
     std::vector<int> order = randperm(static_cast<int>(train.size()), gen);
@@ -183,16 +196,49 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
       progress.tick("epoch " + std::to_string(epoch + 1) + "/" + std::to_string(opt.epochs), loss.item());
     }
     rep.train_nll = epoch_loss / static_cast<double>(steps_per_epoch);
-    if (!val.empty() && (epoch + 1 == opt.epochs || (epoch + 1) % 10 == 0)) {
-      evaluate_stage1(model, val, &rep.val_nll, &rep.val_accuracy, &rep.val_top5);
+    rep.epochs = epoch + 1;
+    const bool evaluated = !val.empty() && (every_epoch || epoch + 1 == opt.epochs || (epoch + 1) % 10 == 0);
+    if (evaluated) evaluate_stage1(model, val, &rep.val_nll, &rep.val_accuracy, &rep.val_top5);
+    if (evaluated && (epoch + 1 == opt.epochs || (epoch + 1) % 10 == 0))
       progress.note("epoch " + std::to_string(epoch + 1) + ": train nll " + std::to_string(rep.train_nll) +
                     ", val nll " + std::to_string(rep.val_nll) + ", val top-1 " + std::to_string(rep.val_accuracy) +
                     ", top-5 " + std::to_string(rep.val_top5));
+    if (log.is_open()) {
+      log << "{\"epoch\": " << epoch + 1 << ", \"step\": " << rep.steps << ", \"train_nll\": " << rep.train_nll
+          << ", \"val_nll\": ";
+      if (evaluated) log << rep.val_nll; else log << "null";
+      log << ", \"lr\": " << rms.lr() << "}\n" << std::flush;
+    }
+    if (opt.patience > 0) {
+      if (rep.val_nll < best_nll) {
+        best_nll = rep.val_nll, best_acc = rep.val_accuracy, best_top5 = rep.val_top5;
+        rep.best_epoch = epoch + 1;
+        since_best = 0;
+        best.clear();
+        for (const auto& [name, p] : model.named_parameters()) best.emplace_back(p.data(), p.data() + p.numel());
+      } else if (++since_best >= opt.patience) {
+        progress.note("early stop after epoch " + std::to_string(epoch + 1) + ": best val nll " +
+                      std::to_string(best_nll) + " at epoch " + std::to_string(rep.best_epoch));
+        break;
+      }
     }
   }
   progress.done();
+  if (opt.patience > 0 && !best.empty()) {
+    NamedTensors params = model.named_parameters();  // handles sharing the parameters' storage
+    for (size_t k = 0; k < params.size(); ++k) std::copy(best[k].begin(), best[k].end(), params[k].second.data());
+    rep.val_nll = best_nll, rep.val_accuracy = best_acc, rep.val_top5 = best_top5;
+  } else {
+    rep.best_epoch = rep.epochs;
+  }
   return rep;
 }
+
+namespace {
+// Intro/outro poses (X-0-N) and types with fewer than kMinMoves allowed moves cannot carry a dance.
+constexpr int kMinMoves = 5;
+bool is_pose_tag(const std::string& tag) { return tag.find("-0-") != std::string::npos; }
+}  // namespace
 
 std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Vocabulary& vocab, int n_beats,
                                         const std::vector<bool>& allowed_in, const std::vector<int>& unit_beats,
@@ -203,13 +249,12 @@ std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Voca
   std::string style = opt.style;
   auto type_of = [&](int tok) { return vocab.tags[static_cast<size_t>(tok)].substr(0, 1); };
   // "X-0-N" units are the dataset's intro/outro poses: a dance may open with one, never repeat them.
-  auto is_pose = [&](int tok) { return vocab.tags[static_cast<size_t>(tok)].find("-0-") != std::string::npos; };
+  auto is_pose = [&](int tok) { return is_pose_tag(vocab.tags[static_cast<size_t>(tok)]); };
   // A style can be danced only if enough of its moves are allowed (with a motion pack: the waltz
   // clips, in the dataset's missing 20.c3d, are absent, so only its two poses remain).
   std::map<std::string, int> moves_per_style;
   for (int tok = 0; tok < V; ++tok)
     if (vocab.is_cau(tok) && allowed_in[static_cast<size_t>(tok)] && !is_pose(tok)) moves_per_style[type_of(tok)]++;
-  constexpr int kMinMoves = 5;
   if (style != "auto" && moves_per_style[style] < kMinMoves)
     throw std::runtime_error("style " + style + ": the motion pack has only " + std::to_string(moves_per_style[style]) +
                              " moves of that dance type (need " + std::to_string(kMinMoves) + ")");
@@ -261,6 +306,70 @@ std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Voca
   return out;
 }
 
+std::string infer_style(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
+                        const std::vector<double>& beats, const std::vector<bool>& allowed) {
+  NoGradGuard ng;
+  model.eval();
+  const int V = vocab.size();
+  std::map<std::string, int> moves;
+  for (int t = 0; t < vocab.sod(); ++t)
+    if (allowed[static_cast<size_t>(t)] && !is_pose_tag(vocab.tags[static_cast<size_t>(t)]))
+      moves[vocab.tags[static_cast<size_t>(t)].substr(0, 1)]++;
+  const int n = static_cast<int>(beats.size()), windows = std::min(64, n);
+  if (windows == 0) return "";
+  Tensor batch = Tensor::empty({windows, model.options.in_channels, model.options.window});
+  const index_t per = model.options.in_channels * model.options.window;
+  for (int w = 0; w < windows; ++w)
+    music_window(music, beats[static_cast<size_t>(static_cast<long>(w) * n / windows)], model.options.window,
+                 batch.data() + w * per);
+  Tensor m = model.encode(batch);
+  std::vector<int> sod(static_cast<size_t>(windows), vocab.sod());
+  Tensor logp = model.step(m, sod, Tensor()).first;  // [windows, V]
+  std::map<std::string, double> mass;
+  for (int w = 0; w < windows; ++w)
+    for (int t = 0; t < vocab.sod(); ++t)
+      if (allowed[static_cast<size_t>(t)]) mass[vocab.tags[static_cast<size_t>(t)].substr(0, 1)] += std::exp(logp.data()[w * V + t]);
+  std::string best;
+  for (const auto& [type, x] : mass)
+    if (moves[type] >= kMinMoves && (best.empty() || x > mass[best])) best = type;
+  return best;
+}
+
+std::vector<bool> restrict_units(const Vocabulary& vocab, std::vector<bool> allowed,
+                                 const std::vector<std::string>& include, const std::vector<std::string>& exclude) {
+  auto id = [&](const std::string& tag) {
+    auto it = vocab.ids.find(tag);
+    if (it == vocab.ids.end() || !vocab.is_cau(it->second))
+      throw std::invalid_argument("'" + tag + "' is not a CAU of the model's vocabulary");
+    return it->second;
+  };
+  if (!include.empty()) {
+    std::vector<bool> only(allowed.size(), false);
+    for (const std::string& t : include) only[static_cast<size_t>(id(t))] = allowed[static_cast<size_t>(id(t))];
+    allowed = only;
+  }
+  for (const std::string& t : exclude) allowed[static_cast<size_t>(id(t))] = false;
+  return allowed;
+}
+
+NextUnitScores predictor_scores(nn::CAUPredictor& model, const MusicMatrix& music, const std::vector<double>& beats) {
+  model.eval();
+  // The GRU state and the window buffer live as long as the scorer (shared by its copies).
+  struct State {
+    Tensor h, window;
+  };
+  auto st = std::make_shared<State>();
+  st->window = Tensor::empty({1, model.options.in_channels, model.options.window});
+  return [&model, &music, &beats, st](int b, int prev, std::vector<double>& logp) {
+    NoGradGuard ng;
+    music_window(music, beats[static_cast<size_t>(b)], model.options.window, st->window.data());
+    Tensor m = model.encode(st->window);
+    auto [lp, h_next] = model.step(m, {prev}, st->h);
+    st->h = h_next;
+    for (size_t t = 0; t < logp.size(); ++t) logp[t] = static_cast<double>(lp.data()[t]);
+  };
+}
+
 std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
                                           const std::vector<double>& beats, const std::vector<bool>& allowed,
                                           const std::vector<int>& unit_beats, const GenerateOptions& opt) {
@@ -269,16 +378,14 @@ std::vector<GeneratedUnit> generate_units(nn::CAUPredictor& model, const Vocabul
   if (model.options.vocab != vocab.size())
     throw std::invalid_argument("generate_units: the model predicts " + std::to_string(model.options.vocab) +
                                 " units, the vocabulary has " + std::to_string(vocab.size()));
-  Tensor h;
-  Tensor window = Tensor::empty({1, model.options.in_channels, model.options.window});
-  auto scores = [&](int b, int prev, std::vector<double>& logp) {
-    music_window(music, beats[static_cast<size_t>(b)], model.options.window, window.data());
-    Tensor m = model.encode(window);
-    auto [lp, h_next] = model.step(m, {prev}, h);
-    h = h_next;
-    for (size_t t = 0; t < logp.size(); ++t) logp[t] = static_cast<double>(lp.data()[t]);
-  };
-  return decode_units(scores, vocab, static_cast<int>(beats.size()), allowed, unit_beats, opt);
+  const NextUnitScores scores = predictor_scores(model, music, beats);
+  GenerateOptions o = opt;
+  if (o.style == "auto") {
+    o.style = infer_style(model, vocab, music, beats, allowed);
+    if (o.style.empty())
+      throw std::runtime_error("no dance type has " + std::to_string(kMinMoves) + " moves left to choose from");
+  }
+  return decode_units(scores, vocab, static_cast<int>(beats.size()), allowed, unit_beats, o);
 }
 
 }  // namespace choreo::method

@@ -53,6 +53,10 @@ struct Stage1TrainOptions {
   bool transpose = false;   // roll the 12 chroma bins by a random 0..11 semitones
   double stretch = 0;       // read the window at a rate 1 ± stretch (uniform), about its centre
   double jitter_s = 0;      // move every window centre by ± jitter_s (uniform, per step)
+  // Early stopping on the validation NLL (needs validation sequences): after `patience` epochs
+  // without a new best, stop and restore the best epoch's parameters. 0 = train every epoch.
+  int patience = 0;
+  std::string log_path;     // JSON lines, one per epoch: epoch, step, train_nll, val_nll, lr
 };
 
 // Augmented window: like music_window, but chroma bins rolled by `semitones` and frames read at
@@ -62,6 +66,7 @@ void music_window_augmented(const MusicMatrix& m, double center_s, int window, i
 struct Stage1Report {
   double train_nll = 0, val_nll = 0, val_accuracy = 0, val_top5 = 0;
   int train_sequences = 0, val_sequences = 0, steps = 0;
+  int epochs = 0, best_epoch = 0;  // epochs run; with early stopping, the one whose weights are kept
 };
 
 // Trains in place; progress (epoch, loss, rate, ETA) on stderr. Deterministic for a seed.
@@ -79,7 +84,8 @@ struct GeneratedUnit {
 };
 
 struct GenerateOptions {
-  std::string style = "auto";   // C, R, T, W or auto (the first unit's dance type decides)
+  std::string style = "auto";   // C, R, T, W or auto (generate_units: infer_style decides;
+                                // decode_units alone: the first unit's type)
   double temperature = 1.0;     // 0 = greedy
   int top_k = 5;
   std::uint64_t seed = 0;
@@ -98,6 +104,21 @@ using NextUnitScores = std::function<void(int beat, int prev, std::vector<double
 std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Vocabulary& vocab, int n_beats,
                                         const std::vector<bool>& allowed, const std::vector<int>& unit_beats,
                                         const GenerateOptions& opt);
+
+// User control over the moves: with `include` non-empty only those tags stay allowed; `exclude`
+// tags never are. Throws naming a tag the vocabulary does not have (or one that is not a CAU).
+std::vector<bool> restrict_units(const Vocabulary& vocab, std::vector<bool> allowed,
+                                 const std::vector<std::string>& include, const std::vector<std::string>& exclude);
+
+// The predictor as a scorer for decode_units, walking `beats` of `music` (references are kept: the
+// model, music and beats must outlive it).
+NextUnitScores predictor_scores(nn::CAUPredictor& model, const MusicMatrix& music, const std::vector<double>& beats);
+
+// The dance type the music asks for: the model's first-step distribution (previous unit SOD, no
+// history) on up to 64 windows spread over the song's beats, summed per type over the allowed CAUs,
+// averaged; the type with the most mass among those with enough allowed moves. Empty if none.
+std::string infer_style(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
+                        const std::vector<double>& beats, const std::vector<bool>& allowed);
 
 // Walks the song's beats; `allowed[token]` says which CAUs stage 2 can dance (have motion);
 // `unit_beats[token]` is each CAU's length in beats.
