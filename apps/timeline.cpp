@@ -32,7 +32,8 @@ void add_generation_options(cli::Args& args) {
       .option("--top-k", "K", "sample among the K most likely units", "5")
       .option("--seed", "S", "seed for the unit sampling (same seed, same dance)", "0")
       .option("--include", "TAGS", "choose only among these CAUs (comma-separated, e.g. C-14-1,C-2-1)")
-      .option("--exclude", "TAGS", "never choose these CAUs (comma-separated)");
+      .option("--exclude", "TAGS", "never choose these CAUs (comma-separated)")
+      .flag("--repeat", "let a unit follow itself (the experts sometimes repeat a move)");
 }
 
 namespace {
@@ -54,6 +55,7 @@ method::GenerateOptions read_generation_options(const cli::Args& args, std::vect
   g.temperature = args.get_double("--temperature", 0, 100);
   g.top_k = args.get_int("--top-k", 1, 1000);
   g.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
+  g.repeat = args.has("--repeat");
   *include = tag_list(args.get("--include"));
   *exclude = tag_list(args.get("--exclude"));
   return g;

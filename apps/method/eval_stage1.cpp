@@ -187,6 +187,7 @@ Stage1EvalReport evaluate_stage1_protocol(const Stage1Corpus& corpus, const Stag
       GenerateOptions g;
       g.style = d.dance.type;
       g.temperature = 0;
+      g.repeat = opt.repeat;
       auto model_units = [&](const SongInput& song, const std::vector<double>& b, const GenerateOptions& o) {
         return b.size() < 2 ? TagSequence{} : tags_of(generate_units(model, vocab, song.music, b, allowed, unit_beats, o));
       };
@@ -288,7 +289,9 @@ std::string stage1_report_json(const Stage1EvalReport& r) {
   const Stage1EvalOptions& p = r.options;
   j["options"] = {{"folds", p.folds}, {"samples", p.samples}, {"temperature", p.temperature}, {"top_k", p.top_k},
                   {"epochs", p.train.epochs}, {"batch", p.train.batch}, {"lr", p.train.lr}, {"seed", p.train.seed},
-                  {"length", p.length}, {"model", nlohmann::json::parse(p.model.to_json())}};
+                  {"length", p.length}, {"repeat", p.repeat}, {"patience", p.train.patience},
+                  {"weight_decay", p.train.weight_decay}, {"transpose", p.train.transpose}, {"stretch", p.train.stretch},
+                  {"jitter_s", p.train.jitter_s}, {"model", nlohmann::json::parse(p.model.to_json())}};
   for (const BleuRow& row : r.rows)
     j["rows"].push_back({{"method", row.method}, {"music", row.music}, {"decoding", row.decoding},
                          {"bleu_single", row.single_ref}, {"bleu_multi", row.multi_ref},

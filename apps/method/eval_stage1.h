@@ -32,6 +32,7 @@ struct Stage1EvalOptions {
   Stage1TrainOptions train;             // per-fold training; seed = the first fold's seed
   nn::CAUPredictorOptions model;        // vocab is set from the corpus
   double bigram_alpha = 0.01;
+  bool repeat = false;                  // GenerateOptions::repeat for every row
   bool baselines = false;               // also train the paper's non-recurrent and one-to-one models
 };
 

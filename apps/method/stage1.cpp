@@ -271,7 +271,7 @@ std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Voca
       if (!vocab.is_cau(tok) || !allowed_in[static_cast<size_t>(tok)]) continue;
       if (style != "auto" && type_of(tok) != style) continue;
       if (style == "auto" && moves_per_style[type_of(tok)] < kMinMoves) continue;
-      if (tok == prev || (is_pose(tok) && !out.empty())) continue;
+      if ((tok == prev && !opt.repeat) || (is_pose(tok) && !out.empty())) continue;
       const int nb = unit_beats[static_cast<size_t>(tok)];
       if (nb <= 0 || b + nb > n_beats - 1) continue;  // the unit's last beat must be a tracked beat
       cand.push_back({logp[static_cast<size_t>(tok)], tok});

@@ -89,6 +89,7 @@ struct GenerateOptions {
   double temperature = 1.0;     // 0 = greedy
   int top_k = 5;
   std::uint64_t seed = 0;
+  bool repeat = false;          // may a unit follow itself? (the experts do, 15 times in 1,879 steps)
 };
 
 // What the decoder asks of a stage-1 model: fill `logp` [V] with the log-probabilities of the next
@@ -98,7 +99,7 @@ using NextUnitScores = std::function<void(int beat, int prev, std::vector<double
 
 // The decoding rule shared by every stage-1 model and baseline: at beat b (starting at 0) the
 // candidates are the allowed CAUs of the style that fit in the beats left (the unit's last beat must
-// be one of the n_beats), never the previous unit again, an intro/outro pose (X-0-N) only first; it
+// be one of the n_beats), not the previous unit again unless opt.repeat, an intro/outro pose (X-0-N) only first; it
 // samples among the top-k candidates at `temperature` (0: the best), then b += beats(unit), until
 // nothing fits.
 std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Vocabulary& vocab, int n_beats,
