@@ -29,6 +29,24 @@ NamedTensors name_by_index(const std::vector<Tensor>& params) {
   return out;
 }
 
+// Restores an optimizer's hyper-parameters from the JSON its hyper_json() wrote: `read` copies the
+// saved fields into a copy of the options, and the copy is kept only if `validate` (the optimizer's
+// own check, which reads `options`) accepts it. A state file with an invalid value thus leaves the
+// optimizer as it was, and the error names the value.
+template <class Options, class Read, class Validate>
+void restore_hyper(Options& options, const std::string& text, Read read, Validate validate) {
+  const json j = json::parse(text);
+  Options o = options;
+  read(j, o);
+  std::swap(options, o);
+  try {
+    validate();
+  } catch (...) {
+    std::swap(options, o);
+    throw;
+  }
+}
+
 }  // namespace
 
 // ---- Optimizer base -----------------------------------------------------------------------------
@@ -173,20 +191,16 @@ std::string SGD::hyper_json() const {
       .dump();
 }
 void SGD::set_hyper_json(const std::string& s) {
-  json j = json::parse(s);
-  SGDOptions o = options;
-  o.momentum = j.at("momentum");
-  o.dampening = j.at("dampening");
-  o.weight_decay = j.at("weight_decay");
-  o.nesterov = j.at("nesterov");
-  o.maximize = j.at("maximize");
-  std::swap(options, o);
-  try {
-    validate();
-  } catch (...) {
-    std::swap(options, o);
-    throw;
-  }
+  restore_hyper(
+      options, s,
+      [](const json& j, SGDOptions& o) {
+        o.momentum = j.at("momentum");
+        o.dampening = j.at("dampening");
+        o.weight_decay = j.at("weight_decay");
+        o.nesterov = j.at("nesterov");
+        o.maximize = j.at("maximize");
+      },
+      [this] { validate(); });
 }
 
 // ---- Adam ---------------------------------------------------------------------------------------
@@ -244,21 +258,17 @@ std::string Adam::hyper_json() const {
       .dump();
 }
 void Adam::set_hyper_json(const std::string& s) {
-  json j = json::parse(s);
-  AdamOptions o = options;
-  o.beta1 = j.at("betas").at(0);
-  o.beta2 = j.at("betas").at(1);
-  o.eps = j.at("eps");
-  o.weight_decay = j.at("weight_decay");
-  o.amsgrad = j.at("amsgrad");
-  o.maximize = j.at("maximize");
-  std::swap(options, o);
-  try {
-    validate();
-  } catch (...) {
-    std::swap(options, o);
-    throw;
-  }
+  restore_hyper(
+      options, s,
+      [](const json& j, AdamOptions& o) {
+        o.beta1 = j.at("betas").at(0);
+        o.beta2 = j.at("betas").at(1);
+        o.eps = j.at("eps");
+        o.weight_decay = j.at("weight_decay");
+        o.amsgrad = j.at("amsgrad");
+        o.maximize = j.at("maximize");
+      },
+      [this] { validate(); });
 }
 
 // ---- RMSprop ------------------------------------------------------------------------------------
@@ -317,21 +327,17 @@ std::string RMSprop::hyper_json() const {
       .dump();
 }
 void RMSprop::set_hyper_json(const std::string& s) {
-  json j = json::parse(s);
-  RMSpropOptions o = options;
-  o.alpha = j.at("alpha");
-  o.eps = j.at("eps");
-  o.weight_decay = j.at("weight_decay");
-  o.momentum = j.at("momentum");
-  o.centered = j.at("centered");
-  o.maximize = j.at("maximize");
-  std::swap(options, o);
-  try {
-    validate();
-  } catch (...) {
-    std::swap(options, o);
-    throw;
-  }
+  restore_hyper(
+      options, s,
+      [](const json& j, RMSpropOptions& o) {
+        o.alpha = j.at("alpha");
+        o.eps = j.at("eps");
+        o.weight_decay = j.at("weight_decay");
+        o.momentum = j.at("momentum");
+        o.centered = j.at("centered");
+        o.maximize = j.at("maximize");
+      },
+      [this] { validate(); });
 }
 
 // ---- ReduceLROnPlateau --------------------------------------------------------------------------
