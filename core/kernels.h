@@ -29,6 +29,12 @@ namespace choreo::kernels {
 // A is [M, K] (ta = false) or stored as [K, M] (ta = true); B is [K, Nc] (tb = false) or [Nc, K].
 // Parallel over fixed output tiles (kGemmTileM x kGemmTileN) when not already inside a parallel region.
 constexpr index_t kGemmTileM = 256, kGemmTileN = 2048;
+
+// Weight (and bias) gradients of the convolutions sum over the batch. The samples are cut into
+// min(N, kBatchGroups) contiguous groups — a function of N only, never of the thread count — each
+// group accumulates its own partial in sample order, and the partials are added in group order
+// (kernels_conv.cpp, kernels_direct.cpp).
+constexpr index_t kBatchGroups = 16;
 void gemm(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, const real* B, real* C, bool accumulate);
 // The same with explicit row pitches (lda, ldb, ldc) for sub-matrices, e.g. a column block of C.
 void gemm_ld(bool ta, bool tb, index_t M, index_t Nc, index_t K, const real* A, index_t lda, const real* B,

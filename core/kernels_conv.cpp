@@ -1,10 +1,14 @@
 // Convolution and pooling kernels: conv2d (and conv1d as its H = 1 case), conv_transpose2d and
-// max_pool2d, each forward next to its backward. Convolutions go through im2col + the tiled GEMM.
+// max_pool2d, each forward next to its backward. conv2d_forward / conv2d_backward dispatch: stride-1
+// "same" convs go to the direct kernels (kernels_direct.cpp), strided 1-d convs to the polyphase split
+// (kernels_polyphase.cpp) — both in the float AVX-512 build only — and every other geometry, and every
+// conv of the double build, to im2col + the tiled GEMM here. conv_transpose2d always runs im2col + GEMM.
 //
 // Threading: forward and the input gradient split by sample (each out[n] / dinp[n] is one iteration's).
-// Weight gradients sum over the batch: samples are cut into kGroups contiguous groups (a function of N
-// only), each group accumulates its own partial in sample order, and the partials are then added in
-// group order — the same arithmetic at any thread count. Bias gradients split by output channel.
+// Weight gradients sum over the batch: samples are cut into min(N, kBatchGroups) contiguous groups (a
+// function of N only), each group accumulates its own partial in sample order, and the partials are
+// then added in group order — the same arithmetic at any thread count. Bias gradients split by output
+// channel.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -54,7 +58,6 @@ ConvGeom conv_transpose2d_geom(index_t N, index_t Ci, index_t H, index_t W, inde
 
 namespace {
 
-constexpr index_t kGroups = 16;  // batch groups for weight-gradient partials (fixed, not per thread)
 // Below this many multiply-adds a convolution runs on one thread (forking would cost more). This only
 // decides who computes each work item, never what an item computes.
 constexpr double kParallelMacs = double(1 << 18);
@@ -158,12 +161,7 @@ void col2im_add(const real* col, real* img, const Patch& p, index_t p0, index_t 
       }
 }
 
-// Per-thread scratch that only grows (no allocation in the steady state).
-real* scratch(Buffer& b, index_t n) {
-  if (b.size() < n) b = Buffer(n);
-  return b.data();
-}
-thread_local Buffer tl_col, tl_dcol;
+thread_local Buffer tl_col, tl_dcol;  // im2col columns and their gradient (detail::grow_scratch)
 
 // dbias[co] += Σ_n Σ_p dout[n, co, p], dout [N, Co, P]: split by channel, samples in order.
 void bias_grad(real* dbias, const real* dout, index_t N, index_t Co, index_t P) {
@@ -226,7 +224,7 @@ void conv2d_forward_gemm(real* out, const real* inp, const real* weight, const r
   const index_t cp = chunk_positions(pt), chunks = (P + cp - 1) / cp;
   detail::parallel_for(g.N * chunks > 1 && big, g.N * chunks, [&](index_t item) {
     const index_t n = item / chunks, p0 = (item % chunks) * cp, p1 = std::min(P, p0 + cp);
-    real* col = scratch(tl_col, CK * cp);  // [CK, p1 − p0]
+    real* col = detail::grow_scratch(tl_col, CK * cp);  // [CK, p1 − p0]
     im2col(inp + n * g.Ci * HW, col, pt, p0, p1);
     real* o = out + n * g.Co * P + p0;  // [Co, p1 − p0] with row pitch P
     gemm_ld(false, false, g.Co, p1 - p0, CK, weight, CK, col, p1 - p0, o, P, false);
@@ -243,7 +241,7 @@ void conv2d_backward_gemm(real* dinp, real* dweight, real* dbias, const real* do
   const index_t CK = g.Ci * g.KH * g.KW, P = g.Ho * g.Wo, HW = g.H * g.W, WL = g.Co * CK;
   const bool ident = pt.identity();
   const index_t cp = ident ? P : chunk_positions(pt), chunks = (P + cp - 1) / cp;
-  const index_t G = std::min(g.N, kGroups);
+  const index_t G = std::min(g.N, kBatchGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Co, CK] per-group weight gradients
   if (dinp || dweight) {
     detail::parallel_for(G > 1 && conv_macs(g) > kParallelMacs, G, [&](index_t gi) {
@@ -258,7 +256,7 @@ void conv2d_backward_gemm(real* dinp, real* dweight, real* dbias, const real* do
           if (dweight) {
             const real* col = x;
             if (!ident) {
-              real* cb = scratch(tl_col, CK * cp);
+              real* cb = detail::grow_scratch(tl_col, CK * cp);
               im2col(x, cb, pt, p0, p1);
               col = cb;
             }
@@ -270,7 +268,7 @@ void conv2d_backward_gemm(real* dinp, real* dweight, real* dbias, const real* do
             if (ident) {
               gemm_ld(true, false, CK, np, g.Co, weight, CK, d, P, dx, P, true);  // dx += weightᵀ · d
             } else {
-              real* dcol = scratch(tl_dcol, CK * cp);
+              real* dcol = detail::grow_scratch(tl_dcol, CK * cp);
               gemm_ld(true, false, CK, np, g.Co, weight, CK, d, P, dcol, np, false);  // dcol = weightᵀ · d
               col2im_add(dcol, dx, pt, p0, p1);
             }
@@ -330,7 +328,7 @@ void conv_transpose2d_forward(real* out, const real* inp, const real* weight, co
     std::fill(o, o + g.Co * P, real(0));
     for (index_t c = 0; c < chunks; ++c) {
       const index_t p0 = c * cp, p1 = std::min(HW, p0 + cp);
-      real* col = scratch(tl_col, CK * cp);
+      real* col = detail::grow_scratch(tl_col, CK * cp);
       // col [CK, p1 − p0] = weightᵀ (weight stored [Ci, CK]) · inp[n][:, p0:p1]
       gemm_ld(true, false, CK, p1 - p0, g.Ci, weight, CK, inp + n * g.Ci * HW + p0, HW, col, p1 - p0, false);
       col2im_add(col, o, pt, p0, p1);
@@ -344,7 +342,7 @@ void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const rea
   const Patch pt = transposed_patch(g);
   const index_t CK = g.Co * g.KH * g.KW, HW = g.H * g.W, P = g.Ho * g.Wo, WL = g.Ci * CK;
   const index_t cp = chunk_positions(pt), chunks = (HW + cp - 1) / cp;
-  const index_t G = std::min(g.N, kGroups);
+  const index_t G = std::min(g.N, kBatchGroups);
   Buffer partial(dweight ? G * WL : 0);  // [G, Ci, CK]
   if (dinp || dweight) {
     detail::parallel_for(G > 1 && conv_macs(g) > kParallelMacs, G, [&](index_t gi) {
@@ -353,7 +351,7 @@ void conv_transpose2d_backward(real* dinp, real* dweight, real* dbias, const rea
       for (index_t n = n0; n < n1; ++n)
         for (index_t c = 0; c < chunks; ++c) {
           const index_t p0 = c * cp, p1 = std::min(HW, p0 + cp), np = p1 - p0;
-          real* dcol = scratch(tl_dcol, CK * cp);
+          real* dcol = detail::grow_scratch(tl_dcol, CK * cp);
           im2col(dout + n * g.Co * P, dcol, pt, p0, p1);  // dcol [CK, np]
           // dinp[n][:, p0:p1] [Ci, np] += weight [Ci, CK] · dcol [CK, np]
           if (dinp) gemm_ld(false, false, g.Ci, np, CK, weight, CK, dcol, np, dinp + n * g.Ci * HW + p0, HW, true);

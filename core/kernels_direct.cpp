@@ -32,16 +32,12 @@ namespace {
 constexpr index_t kRowBand = 16;  // forward: output rows per work item
 constexpr index_t kDwBand = 8;    // weight gradient: output rows per pass (their packed dout stays in L1)
 constexpr index_t kDwSamples = 16;  // 1-d weight gradient: samples per pass (one row each)
-constexpr index_t kGroups = 16;   // batch groups for weight-gradient partials (a function of N only)
 constexpr int kMaxNV = 6;         // vectors per register tile (6 × 16 = 96 columns)
 constexpr index_t kMinItems = 8;  // forward: fewer (sample, band) items than this are split by channel blocks
 
-// Per-thread scratch that only grows: no allocation in the steady state.
+// Per-thread scratch (detail::grow_scratch): padded input rows, packed weights, the weight
+// gradient's group partials, packed dout.
 thread_local Buffer tl_pad, tl_wpack, tl_partial, tl_dpack;
-float* grow(Buffer& b, index_t n) {
-  if (b.size() < n) b = Buffer(n);
-  return b.data();
-}
 
 // Loads a vector once into a register: without this, GCC folds the load into every FMA that uses
 // it (one memory operand per FMA), which makes the tile load-bound instead of FMA-bound.
@@ -212,7 +208,7 @@ void direct_conv_k(float* out, const float* in, const float* wp, const float* bi
     const index_t rows = oh1 - oh0 + KH - 1;
     const float* xp = in_padded ? in_padded + n * Ci * Wp : nullptr;  // rows = 1 then
     if (!xp) {
-      float* pad = grow(tl_pad, Ci * rows * Wp);
+      float* pad = detail::grow_scratch(tl_pad, Ci * rows * Wp);
       pad_band(in + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, pad);
       xp = pad;
     }
@@ -346,11 +342,11 @@ void dw_band(float* acc, index_t Ci, index_t KH, index_t Co, const float* xp, in
 void direct_dweight(float* dweight, float* dbias, const float* dout, const float* x, index_t N, index_t Ci, index_t Co,
                     index_t H, index_t W, int KH, int KW, int ph, int pw, const float* x_padded = nullptr) {
   const index_t WK = Co * Ci * KH * KW, WL = WK + Co;  // weight taps, then the bias
-  const index_t G = std::min(N, kGroups), Wp = padded_pitch(W), nvt = (W + 15) / 16;
+  const index_t G = std::min(N, kBatchGroups), Wp = padded_pitch(W), nvt = (W + 15) / 16;
   constexpr index_t kMaxCOB = 16;
   const index_t plane = H * W;
   const __mmask16 tail = tail_mask(W);
-  float* partial = grow(tl_partial, G * WL);
+  float* partial = detail::grow_scratch(tl_partial, G * WL);
   detail::parallel_for(G > 1, G, [&](index_t gi) {
     float* acc = partial + gi * WL;
     std::memset(acc, 0, sizeof(float) * static_cast<size_t>(WL));
@@ -358,7 +354,7 @@ void direct_dweight(float* dweight, float* dbias, const float* dout, const float
     // xcs, xrs: channel and row strides of the padded input xp.
     const auto band = [&](const float* xp, index_t xcs, index_t xrs, const float* d0, index_t dc, index_t dr,
                           index_t nrows) {
-      float* dpk = grow(tl_dpack, kMaxCOB * nrows * nvt * 16);
+      float* dpk = detail::grow_scratch(tl_dpack, kMaxCOB * nrows * nvt * 16);
       switch (KW) {
         case 1: dw_band<1>(acc, Ci, KH, Co, xp, xcs, xrs, d0, dc, dr, W, nrows, tail, dpk); break;
         case 3: dw_band<3>(acc, Ci, KH, Co, xp, xcs, xrs, d0, dc, dr, W, nrows, tail, dpk); break;
@@ -378,7 +374,7 @@ void direct_dweight(float* dweight, float* dbias, const float* dout, const float
           band(x_padded + s0 * Ci * Wp, Wp, Ci * Wp, dout + s0 * Co * W, W, Co * W, nrows);
           continue;
         }
-        float* xp = grow(tl_pad, Ci * nrows * Wp);
+        float* xp = detail::grow_scratch(tl_pad, Ci * nrows * Wp);
         pad_samples(x + s0 * Ci * W, Ci, W, nrows, pw, Wp, xp);
         band(xp, nrows * Wp, Wp, dout + s0 * Co * W, W, Co * W, nrows);
       }
@@ -386,7 +382,7 @@ void direct_dweight(float* dweight, float* dbias, const float* dout, const float
       for (index_t n = n0; n < n1; ++n)
         for (index_t oh0 = 0; oh0 < H; oh0 += kDwBand) {
           const index_t nrows = std::min(kDwBand, H - oh0), rows = nrows + KH - 1;
-          float* xp = grow(tl_pad, Ci * rows * Wp);
+          float* xp = detail::grow_scratch(tl_pad, Ci * rows * Wp);
           pad_band(x + n * Ci * plane, Ci, H, W, oh0 - ph, rows, pw, Wp, xp);
           band(xp, rows * Wp, Wp, dout + n * Co * plane + oh0 * W, plane, W, nrows);
         }
@@ -443,7 +439,7 @@ void conv_direct_forward(real* out, const real* inp, const real* weight, const r
 #if CHOREO_HAVE_DIRECT
   if (inp_padded && g.H != 1) throw std::logic_error("conv_direct_forward: a padded input is 1-d only");
   const index_t KK = g.KH * g.KW;
-  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);  // blocks of [Ci, KH, KW, cob]
+  float* wp = detail::grow_scratch(tl_wpack, g.Co * g.Ci * KK);  // blocks of [Ci, KH, KW, cob]
   pack_blocked(wp, g.Co, g.Ci, KK, tile_plan(g.W).cob,
                [&](index_t co, index_t ci, index_t k) { return weight[(co * g.Ci + ci) * KK + k]; });
   direct_conv(out, inp, wp, bias, g.N, g.Ci, g.Co, g.H, g.W, static_cast<int>(g.KH), static_cast<int>(g.KW), g.ph,
@@ -459,7 +455,7 @@ void conv_direct_input_grad(real* dinp, const real* dout, const real* weight, co
   // The input gradient is a conv of dout with the flipped, transposed kernel: Ci outputs, Co inputs.
   const index_t KK = g.KH * g.KW;
   const int KH = static_cast<int>(g.KH), KW = static_cast<int>(g.KW);
-  float* wp = grow(tl_wpack, g.Co * g.Ci * KK);
+  float* wp = detail::grow_scratch(tl_wpack, g.Co * g.Ci * KK);
   pack_blocked(wp, g.Ci, g.Co, KK, tile_plan(g.W).cob,
                [&](index_t ci, index_t co, index_t k) { return weight[(co * g.Ci + ci) * KK + (KK - 1 - k)]; });
   direct_conv(dinp, dout, wp, nullptr, g.N, g.Co, g.Ci, g.H, g.W, KH, KW, KH - 1 - g.ph, KW - 1 - g.pw, accumulate, false);

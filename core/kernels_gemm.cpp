@@ -23,10 +23,8 @@ class ScratchBlocking : public Eigen::internal::level3_blocking<real, real> {
     Eigen::Index kc = depth, mc = rows, nc = cols;
     Eigen::internal::computeProductBlockingSizes<real, real, 1>(kc, mc, nc, Eigen::Index(1));
     m_kc = kc, m_mc = mc, m_nc = nc;
-    if (tl_block_a.size() < kc * mc) tl_block_a = Buffer(kc * mc);
-    if (tl_block_b.size() < kc * nc) tl_block_b = Buffer(kc * nc);
-    m_blockA = tl_block_a.data();
-    m_blockB = tl_block_b.data();
+    m_blockA = detail::grow_scratch(tl_block_a, kc * mc);
+    m_blockB = detail::grow_scratch(tl_block_b, kc * nc);
   }
 };
 

@@ -37,12 +37,8 @@ Polyphase plan(const ConvGeom& g) {
   return pp;
 }
 
-// Per-thread scratch that only grows: no allocation in the steady state.
+// Per-thread scratch (detail::grow_scratch): the phases, the equivalent kernel's weights, their gradients.
 thread_local Buffer tl_phases, tl_weights, tl_dphases, tl_dweights;
-real* grow(Buffer& b, index_t n) {
-  if (b.size() < n) b = Buffer(n);
-  return b.data();
-}
 
 // Padded phases [N, Ci·s, Wp] (the direct kernels' padded 1-d layout, Wp = conv_direct_pitch(Lo)):
 // channel ci·s + r holds x[n, ci, s·i + r] at column Q + i (zero past the input's end), zeros in the
@@ -139,8 +135,8 @@ void conv_polyphase_forward(real* out, const real* inp, const real* weight, cons
   const Polyphase pp = plan(g);
   const ConvGeom& e = pp.eq;
   const index_t Wp = conv_direct_pitch(e.W);
-  real* ph = saved ? saved : grow(tl_phases, e.N * e.Ci * Wp);  // [N, Ci·s, Wp], padded
-  real* w2 = grow(tl_weights, e.Co * e.Ci * e.KW);              // [Co, Ci·s, K']
+  real* ph = saved ? saved : detail::grow_scratch(tl_phases, e.N * e.Ci * Wp);  // [N, Ci·s, Wp], padded
+  real* w2 = detail::grow_scratch(tl_weights, e.Co * e.Ci * e.KW);              // [Co, Ci·s, K']
   split_phases_padded(ph, inp, g, pp, Wp);
   pack_weights(w2, weight, g, pp);
   conv_direct_forward(out, nullptr, w2, bias, e, relu, ph);
@@ -154,14 +150,14 @@ void conv_polyphase_backward(real* dinp, real* dweight, real* dbias, const real*
   const index_t nph = e.N * e.Ci * e.W, nw2 = e.Co * e.Ci * e.KW;
   const real* ph = saved;  // the padded phases the forward kept, or split again here
   if (!ph && dweight) {
-    real* split = grow(tl_phases, e.N * e.Ci * Wp);
+    real* split = detail::grow_scratch(tl_phases, e.N * e.Ci * Wp);
     split_phases_padded(split, inp, g, pp, Wp);
     ph = split;
   }
-  real* w2 = grow(tl_weights, nw2);
+  real* w2 = detail::grow_scratch(tl_weights, nw2);
   pack_weights(w2, weight, g, pp);
-  real* dph = dinp ? grow(tl_dphases, nph) : nullptr;
-  real* dw2 = dweight ? grow(tl_dweights, nw2) : nullptr;
+  real* dph = dinp ? detail::grow_scratch(tl_dphases, nph) : nullptr;
+  real* dw2 = dweight ? detail::grow_scratch(tl_dweights, nw2) : nullptr;
   if (dw2) std::memset(dw2, 0, sizeof(real) * static_cast<size_t>(nw2));
   if (dph) conv_direct_input_grad(dph, dout, w2, e, /*accumulate=*/false);  // dph is scratch: no zeroing
   conv_direct_backward(nullptr, dw2, dbias, dout, nullptr, w2, e, false, ph);

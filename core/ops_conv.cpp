@@ -40,11 +40,7 @@ void check_output(const char* op, const kernels::ConvGeom& g, const Tensor& x, c
 const real* relu_masked_grad(TensorImpl& o) {
   thread_local Buffer tl_masked;
   const index_t n = o.shape.numel();
-  real* dz = o.grad.data();
-  if (!grad_is_scratch(o)) {
-    if (tl_masked.size() < n) tl_masked = Buffer(n);
-    dz = tl_masked.data();
-  }
+  real* dz = grad_is_scratch(o) ? o.grad.data() : detail::grow_scratch(tl_masked, n);
   const real* go = o.grad.data();
   const real* y = o.data.data();
   // go · (0 or 1), exactly relu()'s rule (and branch-free, so it vectorises: the mask is random).

@@ -32,6 +32,14 @@ inline void parallel_for(bool parallel, index_t n, Body&& body) {
   for (index_t i = 0; i < n; ++i) body(i);
 }
 
+// The first n elements of a per-thread scratch buffer that only grows: reallocated (uninitialised)
+// only when it is smaller than n, so a training loop, which asks for the same sizes every step,
+// allocates nothing once warm.
+inline real* grow_scratch(Buffer& b, index_t n) {
+  if (b.size() < n) b = Buffer(n);
+  return b.data();
+}
+
 // Maps a possibly negative dim into [0, ndim); throws naming the op and the shape otherwise.
 inline int normalize_dim(const char* op, int dim, const Shape& s) {
   const int nd = s.ndim;
