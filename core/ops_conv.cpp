@@ -64,6 +64,11 @@ Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv1dA
   Tensor out = Tensor::empty({g.N, g.Co, g.Wo});
   // Saves the input and weight (the columns are recomputed in backward rather than kept), plus what
   // the kernel asks to keep (a strided conv's phases); a fused ReLU's mask is the output itself.
+  // Rule, with G = out.grad (masked by y > 0 first when a ReLU is fused) and l = lo·s − p + k·d:
+  //   out[n, co, lo] = b[co] + Σ_{ci,k} w[co, ci, k] · x[n, ci, l]
+  //   dx[n, ci, l]   += Σ_{co,k} G[n, co, lo] · w[co, ci, k]   (G scattered back through each tap)
+  //   dw[co, ci, k]  += Σ_{n,lo} G[n, co, lo] · x[n, ci, l]
+  //   db[co]         += Σ_{n,lo} G[n, co, lo]
   Buffer saved(needs_grad({&x, &weight, &bias}) ? kernels::conv2d_saved_size(g) : 0);
   kernels::conv1d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g, a.relu,
                           saved.size() ? saved.data() : nullptr);
@@ -89,7 +94,12 @@ Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias, Conv2dA
   Tensor out = Tensor::empty({g.N, g.Co, g.Ho, g.Wo});
   kernels::conv2d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g, a.relu);
   // Saves the input and weight (the columns are recomputed in backward rather than kept); a fused
-  // ReLU's mask is the output itself.
+  // ReLU's mask is the output itself. Rule, with G = out.grad (masked by y > 0 first when a ReLU is
+  // fused), ih = oh·s − p + kh and iw = ow·s − p + kw:
+  //   out[n, co, oh, ow]  = b[co] + Σ_{ci,kh,kw} w[co, ci, kh, kw] · x[n, ci, ih, iw]
+  //   dx[n, ci, ih, iw]  += Σ_{co,kh,kw} G[n, co, oh, ow] · w[co, ci, kh, kw]   (a transposed conv of G)
+  //   dw[co, ci, kh, kw] += Σ_{n,oh,ow} G[n, co, oh, ow] · x[n, ci, ih, iw]
+  //   db[co]             += Σ_{n,oh,ow} G[n, co, oh, ow]
   const bool relu = a.relu;
   return record(out, relu ? "conv2d_relu" : "conv2d", edges(x, weight, bias), [x, weight, bias, g, relu](TensorImpl& o) {
     const real* dout = relu ? relu_masked_grad(o) : o.grad.data();
@@ -112,7 +122,12 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bia
   check_output("conv_transpose2d", g, x, weight);
   Tensor out = Tensor::empty({g.N, g.Co, g.Ho, g.Wo});
   kernels::conv_transpose2d_forward(out.data(), x.data(), weight.data(), data_or_null(bias), g);
-  // Saves the input and weight.
+  // Saves the input and weight. Rule: the adjoint of conv2d's input gradient. With G = out.grad,
+  // oh = ih·s − p + kh and ow = iw·s − p + kw:
+  //   out[n, co, oh, ow] += x[n, ci, ih, iw] · w[ci, co, kh, kw]  (+ b[co])
+  //   dx[n, ci, ih, iw]  += Σ_{co,kh,kw} w[ci, co, kh, kw] · G[n, co, oh, ow]   (a conv2d of G)
+  //   dw[ci, co, kh, kw] += Σ_{n,ih,iw} x[n, ci, ih, iw] · G[n, co, oh, ow]
+  //   db[co]             += Σ_{n,oh,ow} G[n, co, oh, ow]
   return record(out, "conv_transpose2d", edges(x, weight, bias), [x, weight, bias, g](TensorImpl& o) {
     kernels::conv_transpose2d_backward(grad_of(x), grad_of(weight), grad_of(bias), o.grad.data(), x.data(),
                                        weight.data(), g);
@@ -128,6 +143,8 @@ Tensor max_pool2d(const Tensor& x, int kernel, int stride) {
   Tensor out = Tensor::empty({N, C, (H - kernel) / stride + 1, (W - kernel) / stride + 1});
   kernels::max_pool2d_forward(out.data(), x.data(), N, C, H, W, kernel, stride);
   // Saves the input only: backward recomputes each window's argmax (no index tensor kept).
+  // Rule: out = max over the window, so dx[argmax of window] += G[window] and every other input of
+  // the window gets 0 (the first maximum in row-major window order, or the first NaN, as PyTorch).
   return record(out, "max_pool2d", {x}, [x, kernel, stride, N, C, H, W](TensorImpl& o) {
     if (real* gx = grad_of(x)) kernels::max_pool2d_backward(gx, o.grad.data(), x.data(), N, C, H, W, kernel, stride);
   });

@@ -27,6 +27,14 @@ Tensor gru(const Tensor& x, const Tensor& h0, const Tensor& w_ih, const Tensor& 
   Tensor out = Tensor::empty({N, T, Hd});
   // Saves (besides the inputs and the output itself) the gates r, z, n and W_hn h + b_hn of every
   // step: cache [N, T, 4Hd]. Nothing is cached when no gradient is needed (inference).
+  // Rule: backward through time, t = T−1 … 0, with d = dh_t (carried from step t+1, plus G_t) and
+  // h = h_{t−1}. From h' = (1 − z) ⊙ n + z ⊙ h, the gate pre-activations get
+  //   dn̂ = d ⊙ (1 − z) ⊙ (1 − n²),   dẑ = d ⊙ (h − n) ⊙ z(1 − z),
+  //   dr̂ = dn̂ ⊙ (W_hn h + b_hn) ⊙ r(1 − r);
+  //   gi_t = [dr̂, dẑ, dn̂] (input side),   gh_t = [dr̂, dẑ, dn̂ ⊙ r] (hidden side),
+  //   dh_{t−1} = d ⊙ z + gh_t·W_hh.
+  // Then over all N·T rows at once: dx = gi·W_ih, dW_ih += giᵀ·x, dW_hh += ghᵀ·h_prev,
+  // db_ih += Σ gi, db_hh += Σ gh.
   Tensor cache = rec ? Tensor::empty({N, T, 4 * Hd}) : Tensor();
   kernels::gru_forward(out.data(), rec ? cache.data() : nullptr, x.data(), ptr(h0), w_ih.data(), w_hh.data(),
                        ptr(b_ih), ptr(b_hh), N, T, I, Hd);

@@ -19,6 +19,7 @@ Tensor matmul(const Tensor& a, const Tensor& b) {
   Tensor out = Tensor::empty(plain ? Shape{M, Nc} : Shape{B, M, Nc});
   kernels::matmul_forward(out.data(), a.data(), b.data(), B, M, K, Nc);
   // Saves both inputs (each one's gradient needs the other).
+  // Rule, per batch entry, with G = out.grad:  C = A·B  →  dA += G·Bᵀ,  dB += Aᵀ·G.
   return record(out, "matmul", {a, b}, [a, b, B, M, K, Nc](TensorImpl& o) {
     kernels::matmul_backward(grad_of(a), grad_of(b), o.grad.data(), a.data(), b.data(), B, M, K, Nc);
   });
@@ -37,6 +38,8 @@ Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
   Tensor out = Tensor::empty(od);
   kernels::linear_forward(out.data(), x.data(), weight.data(), bias.defined() ? bias.data() : nullptr, M, I, O);
   // Saves x and weight (dweight needs x, dx needs weight); the bias gradient needs nothing.
+  // Rule, with x flattened to [M, I] and G = out.grad [M, O]:
+  //   y = x·Wᵀ + b  →  dx += G·W,  dW += Gᵀ·x,  db += Σ_rows G.
   NodeInputs inputs{x, weight};
   if (bias.defined()) inputs.push_back(bias);
   return record(out, "linear", std::move(inputs), [x, weight, bias, M, I, O](TensorImpl& o) {

@@ -31,6 +31,7 @@ Tensor nll_loss(const Tensor& logp, IdSpan targets, int ignore_index) {
   // All rows masked: the loss is 0 and so is every gradient (PyTorch would give NaN).
   Tensor out = Tensor::scalar(count ? static_cast<real>(s / static_cast<double>(count)) : real(0));
   // Saves a copy of the targets and the unmasked count.
+  // Rule: L = −(1/count) Σ_{unmasked m} logp[m, t_m]  →  dlogp[m, t_m] −= G/count on unmasked rows.
   return record(out, "nll_loss", {logp},
                 [logp, targets = CachedArray<int>(targets.data(), targets.size()), ignore_index, count, C](TensorImpl& o) {
     real* g = grad_of(logp);
@@ -57,6 +58,8 @@ Tensor pointwise_loss(const char* name, const Tensor& pred, const Tensor& target
   for (index_t i = 0; i < n; ++i) s += f(pred.data()[i] - target.data()[i]);
   Tensor out = Tensor::scalar(static_cast<real>(n ? s / static_cast<double>(n) : 0.0));
   // Saves both inputs (the rule needs pred − target).
+  // Rule: L = (1/n) Σ f(p_i − t_i)  →  dp_i += G·f'(p_i − t_i)/n,  dt_i −= the same.
+  // (l1: f' = sign(d), 0 at 0;  mse: f' = 2d.)
   return record(out, name, {pred, target}, [pred, target, df](TensorImpl& o) {
     real* gp = grad_of(pred);
     real* gt = grad_of(target);
@@ -93,6 +96,12 @@ Tensor geodesic_loss(const Tensor& pred, const Tensor& target, Reduction r) {
   const real scale = (r == Reduction::Mean) ? real(1) / static_cast<real>(Q ? Q : 1) : real(1);
   Tensor out = Tensor::scalar(static_cast<real>(total * scale));
   // Saves the two inputs; backward recomputes the per-quaternion rotation (cheaper than storing it).
+  // Rule, per quaternion, scaled by G (and by 1/Q for the mean): with q̂ = p/|p|, (w, v) = conj(q̂) ⊗ t
+  // and θ = 2·atan2(|v|, |w|),
+  //   dθ/dw = −2|v|·sign(w) / (w² + |v|²),   dθ/dv = 2|w|·v / (|v|·(w² + |v|²))
+  //   (dθ/dv taken as 0 for |v| ≤ kGeodesicTinyVec = max(1e-12, 16 ε): zero angle, a finite subgradient);
+  //   then through the bilinear product: ∂(w, v)/∂t = conj(q̂) ⊗ e_j, ∂(w, v)/∂conj(q̂) = e_j ⊗ t,
+  //   and the normalisation: dp = (I − q̂ q̂ᵀ)·dq̂ / |p|.
   return record(out, "geodesic_loss", {pred, target}, [pred, target, scale, Q](TensorImpl& o) {
     kernels::geodesic_backward(grad_of(pred), grad_of(target), o.grad.data()[0] * scale, pred.data(), target.data(),
                                Q);
