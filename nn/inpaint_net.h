@@ -1,6 +1,9 @@
 // InpaintNet — one ChoreoNet spatial-temporal inpainting sub-model (Ye et al. 2020, §5.2, §6.1); the
-// joint model (P = 96: 24 joints × quaternion) and the root model (P = 7: velocity + quaternion) are
-// two instances. Same structure and parameter names as peers/torch_ref/motion_model.py:
+// joint model (P = 4·(J − 1): a quaternion per non-root joint) and the root model (P = 7: velocity +
+// quaternion) are two instances. The "joint" preset keeps P = 96, the torch reference's 24-joint
+// value, which the benchmarks and `choreo model-info` use; choreo's own skeleton has 21 joints, so
+// the joint net that choreo trains and runs has P = 80 (the stage-2 app sets P from the skeleton).
+// Same structure and parameter names as peers/torch_ref/motion_model.py:
 //
 //   frame_enc  6 × Conv1d(k3, pad 1) over time, P→128→128→128→128→128→84, ReLU after the first 5
 //   unet       the [T=192, 84] feature map as a 1-channel image, zero-padded to 192×96 (6 columns
@@ -10,8 +13,9 @@
 //              channel; crop back to 84 columns
 //   frame_dec  6 × Conv1d(k3, pad 1), 84→128→…→128→P, ReLU after the first 5
 //
-// U-Net channel plans: "flat32" (32 at every level and the bottleneck — the issue's "32 hidden
-// channels", choreo's default) or "32-64-128-256" (bottleneck 256; the torch reference's default).
+// U-Net channel plans: "flat32" (32 at every level and the bottleneck — the paper's "32 hidden
+// channels" read literally, choreo's default) or "32-64-128-256" (bottleneck 256; the torch
+// reference's default).
 // Dims: N batch, T frames, P parameters per frame, F = 84 features, Fp = 96 padded.
 #pragma once
 #include <memory>
@@ -32,7 +36,8 @@ struct InpaintNetOptions {
   std::vector<int> unet_channels{32, 32, 32, 32};  // one per level
   int bottleneck = 32;
   std::string plan_name() const;         // "flat32", "32-64-128-256" or "custom"
-  // Presets: part "joint" (P = 96) or "root" (P = 7); plan "flat32" or "32-64-128-256".
+  // Presets: part "joint" (P = 96, 24 joints as in the torch reference; a caller with another
+  // skeleton sets params = 4·(J − 1) afterwards) or "root" (P = 7); plan "flat32" or "32-64-128-256".
   static InpaintNetOptions preset(const std::string& part, const std::string& plan = "flat32");
   void validate() const;
   std::string to_json() const;
