@@ -1,5 +1,5 @@
 // End-to-end tests of `choreo mocap`: convert, library, stitch and fk-report through the built
-// binary, including the bad inputs of issue 4 (clear one-line error, non-zero exit, no output).
+// binary, including bad inputs (clear one-line error, non-zero exit, no output).
 #include <catch2/catch.hpp>
 
 #include <filesystem>

@@ -1,6 +1,6 @@
 // Accuracy on synthetic audio with exactly known beats and onsets: kicks on the beats, hi-hats on
 // the off-beats, 60-200 bpm, swing, tempo drift, noise and a chord pad. Beat F >= 0.95 (+-70 ms) and
-// onset F >= 0.95 (+-50 ms), the bar.
+// onset F >= 0.95 (+-50 ms), choreo's accuracy bar.
 #include <catch2/catch.hpp>
 
 #include "audio/beat_eval.h"

@@ -1,4 +1,4 @@
-// Decoding and every bad input the issue lists: a missing file, an empty file, a text file named
+// Decoding and every bad input choreo must reject clearly: a missing file, an empty file, a text file named
 // .wav, truncated FLAC and MP3, NaN/inf in a float WAV, one sample, an hour of silence.
 #include <catch2/catch.hpp>
 
