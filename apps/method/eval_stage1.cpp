@@ -280,7 +280,10 @@ std::string stage1_report_markdown(const Stage1EvalReport& r, const std::string&
     << "`--style auto` (from the music) matches the dance's type for " << fmt(100 * r.style_accuracy, 1)
     << " % of the held-out dances (the first unit's type: " << fmt(100 * r.style_accuracy_first_unit, 1) << " %). "
     << "The other-song control used a song also held out in the same fold for " << unseen << " of " << r.dances.size()
-    << " dances (otherwise a training song of the type).\n";
+    << " dances (otherwise a training song of the type).\n\n"
+    << "The paper's Table 1 (BLEU-4, protocol not stated): ChoreoNet 0.704, non-recurrent 0.539, one-to-one 0.0823. "
+    << "Its figures are closest to the multi-reference column here: a generated sequence is rewarded for any "
+    << "expert routine of its type, not only for the held-out dance's own.\n";
   return o.str();
 }
 
