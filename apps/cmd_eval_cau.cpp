@@ -28,6 +28,7 @@ int run_eval_cau(const std::vector<std::string>& argv) {
       .option("--temperature", "X", "the sampled rows' temperature over the top-k", "0.7")
       .option("--top-k", "K", "the sampled rows' top-k", "5")
       .flag("--repeat", "let generation repeat a unit back to back, as the experts sometimes do")
+      .flag("--snap-beats", "centre the training windows on the tracked beats nearest the annotated grid")
       .flag("--baselines", "also train the paper's non-recurrent and one-to-one models on the same folds")
       .option("--json", "FILE", "write the full report as JSON")
       .option("--markdown", "FILE", "write the tables as Markdown")
@@ -45,6 +46,7 @@ int run_eval_cau(const std::vector<std::string>& argv) {
   opt.length = recipe.length;
   opt.baselines = args.has("--baselines");
   opt.repeat = args.has("--repeat");
+  opt.snap_to_beats = args.has("--snap-beats");
 
   const Stage1Corpus corpus = load_stage1_corpus(args.get("--data"), args.get("--cache"));
   const Stage1EvalReport rep = evaluate_stage1_protocol(corpus, opt);

@@ -22,6 +22,7 @@ int run_train_cau(const std::vector<std::string>& argv) {
       .option("-o", "FILE", "where to write the weights (safetensors)", "cau.safetensors")
       .threads("2", "OpenMP threads (results are identical at any count)")
       .option("--cache", "DIR", "feature cache folder", "build/feature-cache")
+      .flag("--snap-beats", "centre the training windows on the tracked beats nearest the annotated grid")
       .option("--log", "FILE", "write one JSON line per epoch (epoch, step, train_nll, val_nll, lr)");
   add_stage1_recipe_options(args);
   if (!args.parse(argv)) return 0;
@@ -40,7 +41,8 @@ int run_train_cau(const std::vector<std::string>& argv) {
   std::string val_names;
   for (size_t i = 0; i < corpus.with_music.size(); ++i) {
     const DanceWithMusic& d = corpus.with_music[i];
-    auto seqs = make_sequences(d.dance, d.song.music, corpus.vocab, length);
+    auto seqs = make_sequences(d.dance, d.song.music, corpus.vocab, length,
+                               args.has("--snap-beats") ? &d.song.beats : nullptr);
     if (held_out[i]) val_names += " " + d.dance.name;
     (held_out[i] ? val : train).insert((held_out[i] ? val : train).end(), seqs.begin(), seqs.end());
   }

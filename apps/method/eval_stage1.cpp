@@ -124,7 +124,7 @@ Stage1EvalReport evaluate_stage1_protocol(const Stage1Corpus& corpus, const Stag
     std::vector<TrainingSequence> train, inner_val, val;
     for (size_t k = 0; k < train_idx.size(); ++k) {
       const DanceWithMusic& d = corpus.with_music[static_cast<size_t>(train_idx[k])];
-      auto seqs = make_sequences(d.dance, d.song.music, vocab, opt.length);
+      auto seqs = make_sequences(d.dance, d.song.music, vocab, opt.length, opt.snap_to_beats ? &d.song.beats : nullptr);
       (inner[k] ? inner_val : train).insert((inner[k] ? inner_val : train).end(), seqs.begin(), seqs.end());
     }
     for (int i : test) {
@@ -292,7 +292,7 @@ std::string stage1_report_json(const Stage1EvalReport& r) {
   const Stage1EvalOptions& p = r.options;
   j["options"] = {{"folds", p.folds}, {"samples", p.samples}, {"temperature", p.temperature}, {"top_k", p.top_k},
                   {"epochs", p.train.epochs}, {"batch", p.train.batch}, {"lr", p.train.lr}, {"seed", p.train.seed},
-                  {"length", p.length}, {"repeat", p.repeat}, {"patience", p.train.patience},
+                  {"length", p.length}, {"repeat", p.repeat}, {"snap_to_beats", p.snap_to_beats}, {"patience", p.train.patience},
                   {"weight_decay", p.train.weight_decay}, {"transpose", p.train.transpose}, {"stretch", p.train.stretch},
                   {"jitter_s", p.train.jitter_s}, {"model", nlohmann::json::parse(p.model.to_json())}};
   for (const BleuRow& row : r.rows)

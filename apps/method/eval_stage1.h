@@ -33,6 +33,7 @@ struct Stage1EvalOptions {
   nn::CAUPredictorOptions model;        // vocab is set from the corpus
   double bigram_alpha = 0.01;
   bool repeat = false;                  // GenerateOptions::repeat for every row
+  bool snap_to_beats = false;           // training windows centred on the tracked beats (make_sequences)
   bool baselines = false;               // also train the paper's non-recurrent and one-to-one models
 };
 

@@ -47,7 +47,7 @@ void music_window_augmented(const MusicMatrix& m, double center_s, int window, i
 }
 
 std::vector<TrainingSequence> make_sequences(const ExpertDance& d, const MusicMatrix& music, const Vocabulary& v,
-                                             int length) {
+                                             int length, const std::vector<double>* tracked_beats) {
   // The full teacher-forced sequence: n units + EOD.
   const double start = d.start_frame / 25.0, period = d.beat_period_s();
   std::vector<double> centers;
@@ -64,6 +64,14 @@ std::vector<TrainingSequence> make_sequences(const ExpertDance& d, const MusicMa
   centers.push_back(start + beat * period);
   y_prev.push_back(prev);
   target.push_back(v.eod());
+  if (tracked_beats && !tracked_beats->empty()) {
+    for (double& c : centers) {
+      auto it = std::lower_bound(tracked_beats->begin(), tracked_beats->end(), c);
+      double best = it == tracked_beats->end() ? tracked_beats->back() : *it;
+      if (it != tracked_beats->begin() && std::abs(*(it - 1) - c) < std::abs(best - c)) best = *(it - 1);
+      if (std::abs(best - c) <= period / 2) c = best;
+    }
+  }
 
   std::vector<TrainingSequence> out;
   const int n = static_cast<int>(target.size());

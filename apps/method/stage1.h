@@ -39,8 +39,10 @@ struct TrainingSequence {
 };
 
 // Cuts each dance into sequences of at most `length` steps (hop `length/2`), as described above.
+// With `tracked_beats`, each window centre moves to the nearest tracked beat (as generation sees
+// the song) when one lies within half an annotated beat period of it.
 std::vector<TrainingSequence> make_sequences(const ExpertDance& d, const MusicMatrix& music, const Vocabulary& v,
-                                             int length);
+                                             int length, const std::vector<double>* tracked_beats = nullptr);
 
 struct Stage1TrainOptions {
   int epochs = 40;

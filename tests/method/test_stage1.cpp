@@ -85,6 +85,10 @@ TEST_CASE("make_sequences: one teacher-forced step per unit, EOD after the last,
   CHECK(whole[0].music == &music);
   CHECK(whole[0].dance == "DANCE_C_1");
 
+  // Snapped to tracked beats: a centre moves only to a beat within half a period (0.25 s).
+  const std::vector<double> tracked{1.1, 2.9, 4.05, 5.3, 7.4};
+  CHECK(make_sequences(d, music, v, 100, &tracked)[0].centers_s == std::vector<double>{1.1, 2.9, 4.05, 5.0, 7.0});
+
   const auto cut = make_sequences(d, music, v, 4);  // steps [0, 4) and [2, 5): hop = length / 2
   REQUIRE(cut.size() == 2);
   CHECK(cut[0].target == std::vector<int>{A, B, v.nil(), C});
