@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmarks/op_cases.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/rng.h"
@@ -22,34 +23,8 @@ namespace choreo::test {
 
 static_assert(sizeof(real) == sizeof(double), "gradient checks run in the double-precision build");
 
-using OpFn = std::function<Tensor(const std::vector<Tensor>&)>;
-
-struct Tolerance {
-  double eps = 1e-6;   // finite-difference step
-  double atol = 1e-7;  // absolute tolerance
-  double rtol = 1e-5;  // relative tolerance
-};
-
-// Random N(0, scale²) tensor.
-inline Tensor randn(const Shape& s, Generator& gen, double scale = 1.0) {
-  Tensor t = Tensor::empty(s);
-  fill_normal(t, 0, static_cast<real>(scale), gen);
-  return t;
-}
-// Random uniform tensor in [lo, hi).
-inline Tensor randu(const Shape& s, Generator& gen, double lo, double hi) {
-  Tensor t = Tensor::empty(s);
-  fill_uniform(t, static_cast<real>(lo), static_cast<real>(hi), gen);
-  return t;
-}
-// Pushes every value at least `margin` away from 0 (for kinks such as relu, abs, l1).
-inline Tensor away_from_zero(Tensor t, double margin) {
-  for (index_t i = 0; i < t.numel(); ++i) {
-    real& v = t.data()[i];
-    v = v >= 0 ? v + static_cast<real>(margin) : v - static_cast<real>(margin);
-  }
-  return t;
-}
+using opcases::OpFn;
+using Tolerance = opcases::FiniteDifference;  // the table's per-row gradcheck tolerance
 
 inline double dot(const Tensor& a, const Tensor& b) {
   double s = 0;
@@ -76,7 +51,8 @@ inline GradcheckResult compare_gradients(const OpFn& f, std::vector<Tensor> inpu
   Tensor out = f(inputs);
   if (!out.requires_grad()) return res;
   Generator gen(seed);
-  Tensor upstream = randn(out.shape(), gen);
+  Tensor upstream = Tensor::empty(out.shape());
+  fill_normal(upstream, 0, 1, gen);
   out.backward(upstream);
   res.graph_freed = live_nodes() == nodes_before;
 
