@@ -15,6 +15,7 @@
 #include "benchmarks/case_util.h"
 #include "benchmarks/harness.h"
 #include "benchmarks/model_ref.h"
+#include "benchmarks/op_cases.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/optim.h"
@@ -99,7 +100,7 @@ std::string validate_inpaint_forward(nn::InpaintNet& m, const Tensor& x) {
     got = m.forward(x1);
   }
   const std::vector<real> want = inpaint_forward_ref(m, std::vector<real>(x1.data(), x1.data() + T * P));
-  return compare("forward vs reference composition", got.data(), want.data(), T * P, 1e-4);
+  return opcases::compare_values("forward vs reference composition", got.data(), want.data(), T * P, 1e-4);
 }
 
 void register_inpaint(const std::string& part, const std::string& plan) {
@@ -129,7 +130,7 @@ void register_inpaint(const std::string& part, const std::string& plan) {
       }
       const double after = l.item();
       if (!std::isfinite(first) || !std::isfinite(after) || !(after < first))
-        err = both(err, "loss did not decrease over 3 steps: " + std::to_string(first) + " -> " + std::to_string(after));
+        err = opcases::join_failures(err, "loss did not decrease over 3 steps: " + std::to_string(first) + " -> " + std::to_string(after));
       return err;
     };
     c.run = [st] { st->train_step(); };
@@ -240,7 +241,7 @@ void register_cau() {
         got = s.model->forward(w0, y0);
       }
       const std::vector<real> want = cau_forward_ref(*s.model, w0.data(), y0);
-      std::string err = compare("log-probs vs reference composition", got.data(), want.data(), got.numel(), 1e-4);
+      std::string err = opcases::compare_values("log-probs vs reference composition", got.data(), want.data(), got.numel(), 1e-4);
       double first = 0;
       for (int k = 0; k < 3; ++k) {
         s.train_step();
@@ -252,7 +253,7 @@ void register_cau() {
         after = s.loss().item();
       }
       if (!std::isfinite(first) || !std::isfinite(after) || !(after < first))
-        err = both(err, "loss did not decrease over 3 steps: " + std::to_string(first) + " -> " + std::to_string(after));
+        err = opcases::join_failures(err, "loss did not decrease over 3 steps: " + std::to_string(first) + " -> " + std::to_string(after));
       return err;
     };
     c.run = [st] { st->train_step(); };
@@ -273,9 +274,9 @@ void register_cau() {
       std::vector<real> want;
       std::vector<int> want_tokens;
       cau_greedy_ref(*s.model, s.windows.data(), static_cast<int>(s.T), want, want_tokens);
-      std::string err = compare("log-probs vs reference composition", s.logp.data(), want.data(),
+      std::string err = opcases::compare_values("log-probs vs reference composition", s.logp.data(), want.data(),
                                 static_cast<index_t>(want.size()), 1e-4);
-      if (want_tokens != s.tokens) err = both(err, "greedy tokens differ from the reference decoding");
+      if (want_tokens != s.tokens) err = opcases::join_failures(err, "greedy tokens differ from the reference decoding");
       return err;
     };
     c.run = [st] { st->infer(); };
