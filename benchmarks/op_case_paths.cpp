@@ -28,6 +28,20 @@ ConvGeom conv_geom(const KernelBuffers& b, const ConvParams& p) {
 }
 bool one_d(const KernelBuffers& b) { return shape(b, 0).ndim == 3; }
 
+// A kernel pair whose fast and reference kernels share one signature: `forward` and `backward` adapt
+// a kernel of that signature to KernelFn, and serve both.
+template <class ForwardOf, class BackwardOf, class Fwd, class Bwd>
+void set_paths(Kernels& k, ForwardOf forward, BackwardOf backward, Fwd fwd, Fwd fwd_ref, Bwd bwd, Bwd bwd_ref) {
+  k.forward = forward(fwd), k.forward_ref = forward(fwd_ref);
+  k.backward = backward(bwd), k.backward_ref = backward(bwd_ref);
+}
+
+// The first input's shape with its last dim set to n (linear's and matmul's output).
+Shape with_last_dim(Shape s, index_t n) {
+  s.d[static_cast<size_t>(s.ndim - 1)] = n;
+  return s;
+}
+
 }  // namespace
 
 Kernels conv_kernels(ConvParams p, ConvPath path) {
@@ -127,21 +141,15 @@ Kernels max_pool2d_kernels(int kernel, int stride) {
       f(b.grad[0], b.dout, b.in[0], x[0], x[1], x[2], x[3], kernel, stride);
     };
   };
-  k.forward = forward(kernels::max_pool2d_forward);
-  k.forward_ref = forward(kernels::max_pool2d_forward_ref);
-  k.backward = backward(kernels::max_pool2d_backward);
-  k.backward_ref = backward(kernels::max_pool2d_backward_ref);
+  set_paths(k, forward, backward, kernels::max_pool2d_forward, kernels::max_pool2d_forward_ref,
+            kernels::max_pool2d_backward, kernels::max_pool2d_backward_ref);
   return k;
 }
 
 // ---- linear, matmul -------------------------------------------------------------------------------------
 Kernels linear_kernels() {
   Kernels k;
-  k.out_shape = [](const KernelBuffers& b) {
-    Shape s = shape(b, 0);
-    s.d[static_cast<size_t>(s.ndim - 1)] = shape(b, 1)[0];
-    return s;
-  };
+  k.out_shape = [](const KernelBuffers& b) { return with_last_dim(shape(b, 0), shape(b, 1)[0]); };
   // M rows of I features into O outputs
   auto dims = [](const KernelBuffers& b, index_t& M, index_t& I, index_t& O) {
     I = shape(b, 1)[1], O = shape(b, 1)[0], M = shape(b, 0).numel() / I;
@@ -162,20 +170,14 @@ Kernels linear_kernels() {
       f(b.grad[0], b.grad[1], grad_or_null(b, 2), b.dout, b.in[0], b.in[1], M, I, O);
     };
   };
-  k.forward = forward(kernels::linear_forward);
-  k.forward_ref = forward(kernels::linear_forward_ref);
-  k.backward = backward(kernels::linear_backward);
-  k.backward_ref = backward(kernels::linear_backward_ref);
+  set_paths(k, forward, backward, kernels::linear_forward, kernels::linear_forward_ref, kernels::linear_backward,
+            kernels::linear_backward_ref);
   return k;
 }
 
 Kernels matmul_kernels() {
   Kernels k;
-  k.out_shape = [](const KernelBuffers& b) {
-    Shape s = shape(b, 0);
-    s.d[static_cast<size_t>(s.ndim - 1)] = shape(b, 1)[-1];
-    return s;
-  };
+  k.out_shape = [](const KernelBuffers& b) { return with_last_dim(shape(b, 0), shape(b, 1)[-1]); };
   // B products of [M, K] x [K, Nc]
   auto dims = [](const KernelBuffers& b, index_t& B, index_t& M, index_t& K, index_t& Nc) {
     const Shape& a = shape(b, 0);
@@ -197,10 +199,8 @@ Kernels matmul_kernels() {
       f(b.grad[0], b.grad[1], b.dout, b.in[0], b.in[1], B, M, K, Nc);
     };
   };
-  k.forward = forward(kernels::matmul_forward);
-  k.forward_ref = forward(kernels::matmul_forward_ref);
-  k.backward = backward(kernels::matmul_backward);
-  k.backward_ref = backward(kernels::matmul_backward_ref);
+  set_paths(k, forward, backward, kernels::matmul_forward, kernels::matmul_forward_ref, kernels::matmul_backward,
+            kernels::matmul_backward_ref);
   return k;
 }
 
@@ -246,10 +246,8 @@ Kernels gru_kernels(bool with_h0, bool with_biases) {
     dims(b, N, T, I, Hd);
     return N * T * 4 * Hd;  // per step (r, z, n, W_hn h + b_hn)
   };
-  k.forward = forward(kernels::gru_forward);
-  k.forward_ref = forward(kernels::gru_forward_ref);
-  k.backward = backward(kernels::gru_backward);
-  k.backward_ref = backward(kernels::gru_backward_ref);
+  set_paths(k, forward, backward, kernels::gru_forward, kernels::gru_forward_ref, kernels::gru_backward,
+            kernels::gru_backward_ref);
   return k;
 }
 
@@ -269,10 +267,8 @@ Kernels geodesic_kernels() {
   k.out_shape = [](const KernelBuffers&) { return Shape{}; };
   k.state = KernelState::extra_output;
   k.state_size = quaternions;
-  k.forward = forward(kernels::geodesic_forward);
-  k.forward_ref = forward(kernels::geodesic_forward_ref);
-  k.backward = backward(kernels::geodesic_backward);
-  k.backward_ref = backward(kernels::geodesic_backward_ref);
+  set_paths(k, forward, backward, kernels::geodesic_forward, kernels::geodesic_forward_ref, kernels::geodesic_backward,
+            kernels::geodesic_backward_ref);
   return k;
 }
 
