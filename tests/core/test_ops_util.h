@@ -1,4 +1,4 @@
-// Small helpers shared by the float-build op tests (tests/core/test_ops*.cpp).
+// Small helpers shared by the float-build op tests (tests/core/test_op*.cpp).
 #pragma once
 #include <algorithm>
 #include <cmath>
