@@ -133,7 +133,8 @@ std::string check_kernels(const OpCase& row, bool with_backward, std::uint64_t s
   k.forward(fb);
   std::string err = compare_tensors("forward", fast.out, ref.out, tf);
   if (both_keep_state && ref.state.defined())
-    err = join_failures(err, compare_tensors("forward state", fast.state, ref.state, tf));
+    err = join_failures(err, compare_tensors(k.state == KernelState::cache ? "forward cache" : "forward extra output",
+                                             fast.state, ref.state, tf));
   auto forward_again = [&](real* state, bool relu) {
     Tensor y = Tensor::full(fast.out.shape(), real(-7));  // garbage: the forward must write every value
     KernelBuffers b = fb;
