@@ -1,7 +1,7 @@
 // The differentiable ops. Each op computes its forward, and — when recording — attaches a node whose
 // rule adds into its inputs' gradients. Implementations live next to their backward rules in the
-// ops_*.cpp files named below (heavy kernels in core/kernels.h); the finite-difference checks are in
-// tests/gradcheck/ and the fast-vs-reference kernel checks in tests/core/test_ops*.cpp.
+// ops_*.cpp files named below (heavy kernels in core/kernels.h); the finite-difference, fused,
+// fast-vs-reference and determinism checks all run from one table of op cases, benchmarks/op_cases.cpp.
 //
 // Dims glossary used across the ops: N batch, C channels (Ci in, Co out), H/W image height/width,
 // L sequence length (conv1d), T time steps (GRU), I input features, Hd hidden size, K kernel size.
