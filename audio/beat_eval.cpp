@@ -1,9 +1,13 @@
 // mir_eval-compatible beat and onset metrics (see beat_eval.h).
 #include "audio/beat_eval.h"
 
+#include "audio/times_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 
 namespace choreo::audio {
@@ -68,15 +72,16 @@ std::pair<double, double> cemgil(const std::vector<double>& ref, const std::vect
 double p_score(const std::vector<double>& ref_in, const std::vector<double>& est_in, double threshold) {
   if (ref_in.size() <= 1 || est_in.size() <= 1) return 0.0;
   // 10 ms impulse trains, both shifted so the earliest event is at 0 (indices = ceil(t * 100)).
+  // Indices stay in double (whole numbers, exact below 2^53): no time can overflow them.
   const double offset = std::min(ref_in.front(), est_in.front());
   auto train = [&](const std::vector<double>& t) {
-    std::vector<long> idx;
-    for (double v : t) idx.push_back(long(std::ceil((v - offset) * 100.0)));
+    std::vector<double> idx;
+    for (double v : t) idx.push_back(std::ceil((v - offset) * 100.0));
     idx.erase(std::unique(idx.begin(), idx.end()), idx.end());  // an impulse train holds 1s, not counts
     return idx;
   };
-  const std::vector<long> r = train(ref_in), e = train(est_in);
-  std::vector<long> intervals;
+  const std::vector<double> r = train(ref_in), e = train(est_in);
+  std::vector<double> intervals;
   for (size_t i = 1; i < r.size(); ++i) intervals.push_back(r[i] - r[i - 1]);
   double median = 0;
   if (!intervals.empty()) {
@@ -84,11 +89,11 @@ double p_score(const std::vector<double>& ref_in, const std::vector<double>& est
     const size_t m = intervals.size() / 2;
     median = intervals.size() % 2 ? intervals[m] : 0.5 * (intervals[m - 1] + intervals[m]);
   }
-  const long win = long(std::nearbyint(threshold * median));  // numpy rounds half to even
+  const double win = std::nearbyint(threshold * median);  // numpy rounds half to even
   // Sum of the cross-correlation over lags -win..win = pairs with |e - r| <= win.
   double pairs = 0;
   size_t lo = 0;
-  for (long ev : e) {
+  for (double ev : e) {
     while (lo < r.size() && r[lo] < ev - win) ++lo;
     for (size_t k = lo; k < r.size() && r[k] <= ev + win; ++k) pairs += 1;
   }
@@ -146,7 +151,17 @@ std::vector<double> continuity(const std::vector<double>& ref_in, const std::vec
   return {cont[0], total[0], *std::max_element(cont.begin(), cont.end()), *std::max_element(total.begin(), total.end())};
 }
 
+void check_event_times(const std::vector<double>& t, const std::string& what) {
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (!(t[i] >= 0 && t[i] <= kMaxEventTime))
+      throw std::invalid_argument(what + " time " + std::to_string(i + 1) + " (" + std::to_string(t[i]) + " s) is not within 0 s to 24 hours");
+    if (i > 0 && !(t[i] > t[i - 1])) throw std::invalid_argument(what + " time " + std::to_string(i + 1) + " does not come after the previous one");
+  }
+}
+
 BeatScores evaluate_beats(const std::vector<double>& ref, const std::vector<double>& est) {
+  check_event_times(ref, "reference");
+  check_event_times(est, "estimated");
   BeatScores s;
   s.f_measure = beat_f_measure(ref, est);
   std::tie(s.cemgil, s.cemgil_best) = cemgil(ref, est);
@@ -167,6 +182,8 @@ std::vector<double> trim_before(const std::vector<double>& t, double min_time) {
 }
 
 PRF evaluate_onsets(const std::vector<double>& ref, const std::vector<double>& est, double window) {
+  check_event_times(ref, "reference");
+  check_event_times(est, "estimated");
   return match_prf(ref, est, window);
 }
 

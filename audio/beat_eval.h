@@ -3,6 +3,7 @@
 // Times in seconds, ascending. Like mir_eval's metric functions, nothing is trimmed here
 // (mir_eval.beat.evaluate first drops beats before 5 s: see trim_before).
 #pragma once
+#include <string>
 #include <vector>
 
 namespace choreo::audio {
@@ -33,6 +34,10 @@ double p_score(const std::vector<double>& ref, const std::vector<double>& est, d
 // {CMLc, CMLt, AMLc, AMLt}.
 std::vector<double> continuity(const std::vector<double>& ref, const std::vector<double>& est, double phase_threshold = 0.175,
                                double period_threshold = 0.175);
+// Throws std::invalid_argument unless every time lies in [0, kMaxEventTime] (times_io.h) and the
+// times increase.
+void check_event_times(const std::vector<double>& times, const std::string& what);
+// All metrics; throws (check_event_times) on times out of range or out of order.
 BeatScores evaluate_beats(const std::vector<double>& ref, const std::vector<double>& est);
 
 // mir_eval's metrical variations of a reference: original, off-beat, double, half (odd), half (even).
@@ -40,7 +45,7 @@ std::vector<std::vector<double>> reference_variations(const std::vector<double>&
 
 std::vector<double> trim_before(const std::vector<double>& t, double min_time);
 
-// Onsets: mir_eval.onset.f_measure, window +-50 ms.
+// Onsets: mir_eval.onset.f_measure, window +-50 ms. Throws as evaluate_beats.
 PRF evaluate_onsets(const std::vector<double>& ref, const std::vector<double>& est, double window = 0.05);
 
 }  // namespace choreo::audio

@@ -65,7 +65,7 @@ TEST_CASE("times io: madmom and mir_eval files read, garbage refused with the li
   choreo::write_file_atomic(dir + "/b.beats", "0.5\nbanana\n");
   CHECK_THROWS_WITH(read_times(dir + "/b.beats"), Catch::Contains("b.beats: line 2"));
   choreo::write_file_atomic(dir + "/c.beats", "0.5\n0.4\n");
-  CHECK_THROWS_WITH(read_times(dir + "/c.beats"), Catch::Contains("backwards"));
+  CHECK_THROWS_WITH(read_times(dir + "/c.beats"), Catch::Contains("c.beats: line 2") && Catch::Contains("must increase"));
   CHECK(format_times({0.1, 1.234}) == "0.10\n1.23\n");
   fs::remove_all(dir);
 }
