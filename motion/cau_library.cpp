@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "motion/kinematic_beats.h"
+#include "motion/motion_pack.h"
 #include "motion/solver.h"
 #include "motion/time_warp.h"
 
@@ -64,6 +65,12 @@ std::vector<CauRow> read_movement_intervals(const std::string& path) {
     r.capture = f[static_cast<size_t>(c_file)];
     r.tag = f[static_cast<size_t>(c_tag)];
     if (r.capture.empty() || r.tag.empty()) throw std::runtime_error(path + ": line " + std::to_string(n) + ": empty c3d_file or movement_tag");
+    try {  // the pack turns both into file names: refuse what it could not store
+      check_cau_tag(r.tag);
+      check_pack_name(r.capture, "c3d_file");
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + ": line " + std::to_string(n) + ": " + e.what());
+    }
     r.start_frame = parse_number(f[static_cast<size_t>(c_start)], path, n, "start_frame");
     r.end_frame = parse_number(f[static_cast<size_t>(c_end)], path, n, "end_frame");
     if (r.start_frame < 0 || r.end_frame <= r.start_frame + 1)
@@ -91,6 +98,10 @@ std::vector<std::string> read_choreography_tags(const std::string& dir) {
       in >> j;
       for (const auto& d : j)
         for (const auto& t : d.at("movements")) tags.insert(t.get<std::string>());
+      for (const auto& t : tags)
+        if (t != "START" && t != "HOLD") check_cau_tag(t);
+    } catch (const std::invalid_argument& ex) {
+      throw std::runtime_error(e.path().string() + ": " + ex.what());
     } catch (const std::exception& ex) {
       throw std::runtime_error(e.path().string() + ": malformed choreography JSON (" + ex.what() + ")");
     }
@@ -140,7 +151,7 @@ CauLibrary build_cau_library(const std::string& data_dir, const LibraryOptions& 
     }
     CauClip clip;
     clip.tag = r.tag;
-    clip.dance_type = r.tag.substr(0, r.tag.find('-'));
+    clip.dance_type = cau_dance_type(r.tag);
     clip.capture = r.capture;
     clip.source_start = r.start_frame;
     clip.source_end = r.end_frame;

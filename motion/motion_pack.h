@@ -1,8 +1,9 @@
 // The motion pack: the CAU clip library in a compact, shippable form. A folder with index.json
-// (skeletons, per-CAU metadata: beats, kinematic beats, beat anchors, where its frames are) and one
-// binary file per dance type (clips_C.bin ...). Each frame is the root position (3 x float32, mm)
-// followed by every joint's local rotation as a 48-bit "smallest three" code (3 x 15 bits + the
-// dropped index, quat.h; at most 0.009 degrees off), little-endian, 6 bytes per joint.
+// (skeletons, per-CAU metadata: beats, kinematic beats, beat anchors, where its frames are; the
+// size and checksum of every clip file) and one binary file per dance type (clips_C.bin ...).
+// Each frame is the root position (3 x float32, mm) followed by every joint's local rotation as a
+// 48-bit "smallest three" code (3 x 15 bits + the dropped index, quat.h; at most 0.009 degrees
+// off), little-endian, 6 bytes per joint.
 //
 // MotionPack loads it: list CAUs, their beats, and get a clip as rotations + root at 80 fps.
 #pragma once
@@ -20,7 +21,19 @@ struct PackStats {
   std::vector<std::pair<std::string, size_t>> files;  // name, bytes
 };
 
-// Writes the pack folder (created if needed; each file written atomically).
+// Names the pack stores and turns into file names: 1-64 letters, digits, '-' or '_', not starting
+// with '-'. Throws std::invalid_argument("<what> '<name>' ...") otherwise. Used by the writer and
+// the reader alike, so a pack is never written that the reader would refuse.
+void check_pack_name(const std::string& name, const std::string& what);
+// A CAU tag ("C-14-1", "NIL"): a pack name starting with a letter.
+void check_cau_tag(const std::string& tag);
+// The dance type of a tag, which names its clip file: "C" for "C-14-1".
+std::string cau_dance_type(const std::string& tag);
+
+// Writes the pack folder (created if needed; each file written atomically). Every field the loader
+// checks is checked first: a library the loader would refuse throws "<dir>: not written: ..."
+// before anything is written. The index is written last and lists each clip file's size and
+// FNV-1a 64 checksum.
 PackStats write_motion_pack(const CauLibrary& lib, const std::string& dir, const std::string& source_note);
 
 struct CauInfo {
@@ -32,7 +45,10 @@ struct CauInfo {
 
 class MotionPack {
  public:
-  // Throws "<dir>/index.json: problem" if the pack is missing or inconsistent.
+  // Throws "<dir>/index.json: problem" if the pack is missing or inconsistent (an fps outside
+  // 1-1000, a skeleton that is not the dance hierarchy, a non-finite offset, a tag that is invalid
+  // or appears twice, counts out of range), or "<dir>/clips_X.bin: problem" if a clip file's size
+  // or checksum differs from the index's.
   static MotionPack load(const std::string& dir);
   // The pack the repository ships: $CHOREO_PACK if set, else <source>/assets/pack.
   static std::string default_dir();

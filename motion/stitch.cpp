@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "motion/blend.h"
@@ -55,6 +56,15 @@ StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string
     const int first = k == 0 ? 0 : static_cast<int>(std::lround(targets.front() * fps));
     const int last = static_cast<int>(std::lround(targets.back() * fps));  // exclusive, except for the final clip
     const int end = k + 1 == caus.size() ? last + 1 : last;
+    // A unit whose beats fall within one output frame would get no frames. Refused rather than
+    // stretched to one frame: that would push every later unit off its beats.
+    if (end - first < 1) {
+      char span[96];
+      std::snprintf(span, sizeof span, "%.3f s to %.3f s", targets.front(), targets.back());
+      throw std::invalid_argument("CAU " + std::to_string(k + 1) + " (" + caus[k] + ") falls on beats " + std::to_string(b0 + 1) + ".." +
+                                  std::to_string(b0 + nb + 1) + " (" + span + "), less than one frame at " +
+                                  std::to_string(static_cast<int>(fps)) + " fps: the beats are too close together");
+    }
     const bool held = !pack.has(caus[k]);
     Motion warped;
     if (!held) {

@@ -43,7 +43,8 @@ struct StitchedDance {
   std::vector<TransitionWindow> transitions;
 };
 
-// Throws std::invalid_argument with a clear message for an unknown CAU, too few or unordered beats.
+// Throws std::invalid_argument with a clear message for an unknown CAU, too few or unordered beats,
+// or beats so close together that a unit would get no output frame.
 StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string>& caus, const std::vector<double>& beat_times,
                            const StitchOptions& opt = {});
 

@@ -13,9 +13,11 @@
 #include "motion/stitch.h"
 #include "motion/time_warp.h"
 #include "tests/motion/procedural.h"
+#include "tests/motion/synthetic_library.h"
 #include "tests/support/shared_data.h"
 
 using namespace choreo::motion;
+using choreo::test::synthetic_library;
 
 namespace {
 // Limbs swing with period `period` frames: limb speed is zero at the turning points, i.e. at
@@ -34,24 +36,6 @@ Motion pendulum(int frames, double period) {
   return m;
 }
 
-CauLibrary synthetic_library() {
-  CauLibrary lib;
-  const char* tags[] = {"C-1-1", "C-2-1", "R-1-1"};
-  for (int k = 0; k < 3; ++k) {
-    CauClip c;
-    c.tag = tags[k];
-    c.dance_type = std::string(1, tags[k][0]);
-    c.capture = "synth";
-    c.beats = 4;
-    c.motion = choreo::test::procedural_dance(161 + 40 * k);
-    c.kinematic_beats = kinematic_beats(c.motion);
-    c.beat_anchors = beat_anchors(c.kinematic_beats, c.motion.frames(), c.beats);
-    lib.clips.push_back(c);
-  }
-  lib.skeletons["synth"] = lib.clips[0].motion.skeleton;
-  lib.no_motion.push_back({"W-1-1", "capture missing", 2});
-  return lib;
-}
 }  // namespace
 
 TEST_CASE("stage2: kinematic beats are the turning points of a swing") {
@@ -176,6 +160,6 @@ TEST_CASE("stage2: a truncated pack is rejected with the file named") {
   const std::string dir = choreo::test::make_temp_dir("packbad");
   write_motion_pack(synthetic_library(), dir, "test");
   std::filesystem::resize_file(dir + "/clips_C.bin", 100);
-  CHECK_THROWS_WITH(MotionPack::load(dir), Catch::Contains("index.json") && Catch::Contains("truncated"));
+  CHECK_THROWS_WITH(MotionPack::load(dir), Catch::Contains(dir + "/clips_C.bin") && Catch::Contains("truncated"));
   CHECK_THROWS_WITH(MotionPack::load(dir + "/nowhere"), Catch::Contains("nowhere"));
 }
