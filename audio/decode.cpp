@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -57,6 +58,53 @@ std::string audio_signature(const std::string& path) {
   if (is("FORM")) return "AIFF";
   if (is("ID3") || (n >= 2 && b[0] == 0xFF && (b[1] & 0xE0) == 0xE0)) return "MP3";
   return "";
+}
+
+// Sample frames a WAV or AIFF header promises, or -1 if it promises nothing we can trust.
+// libsndfile sizes these from the file when the header claims more than is there, so a cut
+// download reads as a shorter, whole file; the header's own count tells the difference.
+//   WAV:  the "data" chunk's byte count / the "fmt " chunk's block align (plain PCM or float only:
+//         compressed blocks hold several frames). 0 and 0xFFFFFFFF mean "length unknown"
+//         (streamed output) and are not trusted.
+//   AIFF: the "COMM" chunk's numSampleFrames.
+long long header_frames(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return -1;
+  auto u32 = [](const unsigned char* b, bool big) {
+    return big ? (std::uint32_t(b[0]) << 24 | std::uint32_t(b[1]) << 16 | std::uint32_t(b[2]) << 8 | b[3])
+               : (std::uint32_t(b[3]) << 24 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[1]) << 8 | b[0]);
+  };
+  unsigned char head[12];
+  long long result = -1;
+  if (std::fread(head, 1, 12, f) == 12) {
+    const bool wav = std::memcmp(head, "RIFF", 4) == 0 && std::memcmp(head + 8, "WAVE", 4) == 0;
+    const bool aiff = std::memcmp(head, "FORM", 4) == 0 && (std::memcmp(head + 8, "AIFF", 4) == 0 || std::memcmp(head + 8, "AIFC", 4) == 0);
+    long long block_align = 0;
+    bool plain = false;
+    unsigned char ch[8];
+    // Walk the chunks up to the audio data (at most 64 of them: a header is not a maze).
+    for (int n = 0; (wav || aiff) && n < 64 && std::fread(ch, 1, 8, f) == 8; ++n) {
+      const std::uint32_t size = u32(ch + 4, aiff);
+      const long next = std::ftell(f) + long(size) + long(size & 1);  // chunks are padded to even sizes
+      if (wav && std::memcmp(ch, "fmt ", 4) == 0 && size >= 16) {
+        unsigned char fmt[16];
+        if (std::fread(fmt, 1, 16, f) != 16) break;
+        const unsigned tag = fmt[0] | unsigned(fmt[1]) << 8;
+        plain = tag == 1 || tag == 3 || tag == 0xFFFE;  // PCM, IEEE float, extensible
+        block_align = fmt[12] | (long long)(fmt[13]) << 8;
+      } else if (wav && std::memcmp(ch, "data", 4) == 0) {
+        if (plain && block_align > 0 && size != 0 && size != 0xFFFFFFFFu) result = (long long)size / block_align;
+        break;
+      } else if (aiff && std::memcmp(ch, "COMM", 4) == 0 && size >= 6) {
+        unsigned char comm[6];
+        if (std::fread(comm, 1, 6, f) == 6) result = u32(comm + 2, true);
+        break;
+      }
+      if (std::fseek(f, next, SEEK_SET) != 0) break;
+    }
+  }
+  std::fclose(f);
+  return result;
 }
 
 }  // namespace
@@ -154,6 +202,8 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
   // without a Xing/Info header are estimates, so allow a little slack.)
   const int major = si.format & SF_FORMAT_TYPEMASK;
   const double slack = major == SF_FORMAT_MPEG ? 0.02 : 0.0;
+  if (major == SF_FORMAT_WAV || major == SF_FORMAT_WAVEX || major == SF_FORMAT_AIFF)
+    si.frames = std::max<sf_count_t>(si.frames, header_frames(path));
   if (si.frames > 0 && double(out.samples.size()) < double(si.frames) * (1.0 - slack) - 1.0) {
     if (!opt.allow_truncated)
       fail(path, "truncated: the header announces " + std::to_string(si.frames) + " frames (" +

@@ -2,7 +2,8 @@
 // float samples, and bringing them to the 44.1 kHz analysis rate.
 //
 // Errors are std::runtime_error("<path>: <problem>") on one line: missing/unreadable file, empty
-// file, not audio, unsupported rate (outside 8-192 kHz), truncated stream, NaN/inf samples.
+// file, not audio, unsupported rate (outside 8-192 kHz), truncated stream (for WAV and AIFF: fewer
+// frames than the header promises), NaN/inf samples.
 #pragma once
 #include <string>
 #include <vector>

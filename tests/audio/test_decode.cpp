@@ -94,6 +94,42 @@ TEST_CASE("bad input: truncated FLAC is an error, or the decoded part when allow
   fs::remove_all(dir);
 }
 
+TEST_CASE("bad input: a WAV or AIFF cut short of its header's length is truncated") {
+  const std::string dir = choreo::test::make_temp_dir("truncwav");
+  std::vector<float> x(size_t(30) * 22050 * 2);  // 30 s, stereo, 22.05 kHz
+  for (size_t i = 0; i < x.size(); ++i) x[i] = float(0.3 * std::sin(0.01 * double(i)));
+  DecodeOptions lenient;
+  lenient.allow_truncated = true;
+  for (const auto& [name, format] : std::vector<std::pair<std::string, int>>{{"full.wav", SF_FORMAT_WAV | SF_FORMAT_PCM_16},
+                                                                             {"full_float.wav", SF_FORMAT_WAV | SF_FORMAT_FLOAT},
+                                                                             {"full.aiff", SF_FORMAT_AIFF | SF_FORMAT_PCM_24}}) {
+    const std::string full = dir + "/" + name, cut = dir + "/cut_" + name;
+    choreo::test::write_audio(full, x, 22050, 2, format);
+    CHECK(decode_audio(full).samples.size() == size_t(30) * 22050);
+    choreo::test::truncate_copy(full, cut, 0.45);  // 13.5 s of 30 s
+    const std::string err = error_of(cut);
+    INFO(err);
+    CHECK_THAT(err, Catch::Contains(cut + ": truncated") && Catch::Contains("30.0 s"));
+    DecodedInfo info;
+    const Audio a = decode_audio(cut, &info, lenient);
+    CHECK(info.truncated);
+    CHECK(info.announced_frames == 30 * 22050);
+    CHECK(a.duration() == Approx(13.5).margin(0.05));
+  }
+  // A streamed WAV whose data size reads "unknown" (0xFFFFFFFF) is not called truncated.
+  std::string bytes;
+  {
+    std::ifstream in(dir + "/full.wav", std::ios::binary);
+    bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  const size_t data = bytes.find("data");
+  REQUIRE(data != std::string::npos);
+  for (size_t i = 0; i < 4; ++i) bytes[data + 4 + i] = '\xff';
+  std::ofstream(dir + "/streamed.wav", std::ios::binary) << bytes;
+  CHECK(error_of(dir + "/streamed.wav").empty());
+  fs::remove_all(dir);
+}
+
 TEST_CASE("bad input: truncated MP3 (real data)") {
   const std::string mp3 = choreo::test::shared_path("choreonet/music/C/1.mp3");
   const std::string dir = choreo::test::make_temp_dir("mp3");
