@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace choreo::motion {
@@ -86,6 +87,16 @@ MarkerData extract_markers(const C3dFile& c3d) {
       d.at(f, m) = v;
       d.seen[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] = 1;
     }
+  // A capture whose data is mostly zeros or unseen (a zeroed or lost data section) would be
+  // "gap-filled" into a held pose: refuse it instead.
+  size_t seen = 0;
+  for (unsigned char v : d.seen) seen += v;
+  if (double(seen) < kMinMarkerCoverage * double(d.seen.size())) {
+    char pct[32];
+    std::snprintf(pct, sizeof pct, "%.1f%%", 100.0 * double(seen) / double(d.seen.size()));
+    throw std::runtime_error(c3d.path + ": only " + pct + " of the marker samples (" + std::to_string(kMarkerCount) + " markers x " +
+                             std::to_string(d.frames) + " frames) hold data: the data section is zeroed or lost");
+  }
   for (int m = 0; m < kMarkerCount; ++m) {
     bool any = false;
     for (int f = 0; f < d.frames && !any; ++f) any = d.was_seen(f, m);

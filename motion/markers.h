@@ -50,9 +50,14 @@ struct GapFillOptions {
 // (labelling glitches: swapped or ghost markers), then the same with the long window/threshold. Returns the number of samples rejected.
 int reject_spikes(MarkerData& m, const GapFillOptions& opt = {});
 
+// Below this fraction of measured (frame, marker) samples a capture is refused as empty: real
+// captures hold over 99 %.
+constexpr double kMinMarkerCoverage = 0.5;
+
 // Picks the required markers from `c3d`. Throws "<file>: missing required markers: A, B" if any
 // label is absent, and "<file>: marker X is never seen" if a marker has no valid frame at all.
-// Points at exactly (0,0,0) count as unseen (some exporters write gaps that way).
+// Points at exactly (0,0,0) count as unseen (some exporters write gaps that way). Throws "<file>:
+// only N% of the marker samples ... hold data" when fewer than kMinMarkerCoverage of them are seen.
 MarkerData extract_markers(const C3dFile& c3d);
 
 // Fills every unseen entry in place; returns the long gaps (longer than max_short_gap).

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/io.h"
 #include "motion/c3d.h"
 #include "motion/markers.h"
 #include "tests/motion/c3d_synth.h"
@@ -122,4 +123,23 @@ TEST_CASE("c3d: the real captures read with 41 labelled markers at 80 fps (real 
   const MarkerData m = extract_markers(c);
   // Markers are on a person: the head is above the ankles in every frame.
   for (int f = 0; f < m.frames; f += 50) CHECK(m.at(f, LFHD).z() > m.at(f, LANK).z() + 1000);
+}
+
+TEST_CASE("markers: a capture whose data section is (almost) all zeros is refused (real data)") {
+  const std::string path = choreo::test::shared_path("choreonet/raw_c3d/14.c3d");
+  const std::string bytes = choreo::read_file(path);
+  // Header word 2 (1-based) holds the first block of the data section.
+  const size_t data = (static_cast<size_t>(static_cast<std::uint8_t>(bytes[16]) | static_cast<std::uint8_t>(bytes[17]) << 8) - 1) * 512;
+  REQUIRE(data < bytes.size());
+  for (double kept : {0.0, 0.05, 0.3}) {
+    std::string zeroed = bytes;
+    const size_t from = data + static_cast<size_t>(kept * double(bytes.size() - data));
+    std::fill(zeroed.begin() + static_cast<long>(from), zeroed.end(), '\0');
+    const C3dFile c = parse_c3d(reinterpret_cast<const std::uint8_t*>(zeroed.data()), zeroed.size(), path);
+    INFO("data kept: " << kept);
+    CHECK_THROWS_WITH(extract_markers(c), Catch::Contains(path + ": only") && Catch::Contains("zeroed"));
+  }
+  // The intact capture passes the same check.
+  const C3dFile c = parse_c3d(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), path);
+  CHECK(extract_markers(c).frames == 5051);
 }
