@@ -39,6 +39,61 @@ const std::vector<std::vector<int>>& clusters() {
   return c;
 }
 
+// Stand-ins for markers a capture lacks (markers.h, substitute_absent_markers).
+enum class Stand { corner, mirror, finger, wand, toe, mt5, heel, unused };
+struct Substitute {
+  int marker;
+  Stand rule;
+  int a, b, c;  // the markers the rule reads (-1: none); corner: a + b - c
+  double side;  // +1 left, -1 right
+  const char* how;
+};
+const std::vector<Substitute>& substitutes() {
+  static const char* corner = "the fourth corner of its segment's other three markers";
+  static const std::vector<Substitute> t = {
+      {LFHD, Stand::corner, RFHD, LBHD, RBHD, 1, corner}, {RFHD, Stand::corner, LFHD, RBHD, LBHD, -1, corner},
+      {LBHD, Stand::corner, LFHD, RBHD, RFHD, 1, corner}, {RBHD, Stand::corner, RFHD, LBHD, LFHD, -1, corner},
+      {LFWT, Stand::corner, RFWT, LBWT, RBWT, 1, corner}, {RFWT, Stand::corner, LFWT, RBWT, LBWT, -1, corner},
+      {LBWT, Stand::corner, LFWT, RBWT, RFWT, 1, corner}, {RBWT, Stand::corner, RFWT, LBWT, LFWT, -1, corner},
+      {CLAV, Stand::corner, C7, STRN, T10, 0, corner},    {STRN, Stand::corner, CLAV, T10, C7, 0, corner},
+      {C7, Stand::corner, CLAV, T10, STRN, 0, corner},    {T10, Stand::corner, C7, STRN, CLAV, 0, corner},
+      {LSHO, Stand::mirror, RSHO, -1, -1, 1, "the other shoulder mirrored in the thorax's mid-plane"},
+      {RSHO, Stand::mirror, LSHO, -1, -1, -1, "the other shoulder mirrored in the thorax's mid-plane"},
+      {LFIN, Stand::finger, LWRA, LWRB, LELB, 1, "80 mm past the wrist along the forearm: the hand's orientation comes from the wrist markers and the forearm"},
+      {RFIN, Stand::finger, RWRA, RWRB, RELB, -1, "80 mm past the wrist along the forearm: the hand's orientation comes from the wrist markers and the forearm"},
+      {LTHI, Stand::wand, LFWT, LKNE, -1, 1, "a point lateral to the thigh"},
+      {RTHI, Stand::wand, RFWT, RKNE, -1, -1, "a point lateral to the thigh"},
+      {LSHN, Stand::wand, LKNE, LANK, -1, 1, "a point lateral to the shank"},
+      {RSHN, Stand::wand, RKNE, RANK, -1, -1, "a point lateral to the shank"},
+      {LTOE, Stand::toe, LMT5, LHEE, -1, 1, "ahead of and medial to the 5th metatarsal marker"},
+      {RTOE, Stand::toe, RMT5, RHEE, -1, -1, "ahead of and medial to the 5th metatarsal marker"},
+      {LMT5, Stand::mt5, LTOE, LHEE, -1, 1, "behind and lateral to the toe marker"},
+      {RMT5, Stand::mt5, RTOE, RHEE, -1, -1, "behind and lateral to the toe marker"},
+      {LHEE, Stand::heel, LANK, LTOE, -1, 1, "behind, medial to and below the ankle marker"},
+      {RHEE, Stand::heel, RANK, RTOE, -1, -1, "behind, medial to and below the ankle marker"},
+      {RBAC, Stand::unused, -1, -1, -1, 0, "not used by the solver"},
+      {LUPA, Stand::unused, -1, -1, -1, 0, "not used by the solver"},
+      {RUPA, Stand::unused, -1, -1, -1, 0, "not used by the solver"},
+      {LFRM, Stand::unused, -1, -1, -1, 0, "not used by the solver"},
+      {RFRM, Stand::unused, -1, -1, -1, 0, "not used by the solver"},
+  };
+  return t;
+}
+const Substitute* substitute_of(int m) {
+  for (const auto& s : substitutes())
+    if (s.marker == m) return &s;
+  return nullptr;
+}
+// Every marker a stand-in reads: its a, b, c, plus the pelvis (lateral axes) or the thorax (mirror).
+std::vector<int> substitute_inputs(const Substitute& s) {
+  std::vector<int> in;
+  for (int k : {s.a, s.b, s.c})
+    if (k >= 0) in.push_back(k);
+  if (s.rule == Stand::wand) in.insert(in.end(), {LFWT, RFWT, LBWT, RBWT});
+  if (s.rule == Stand::mirror) in.insert(in.end(), {C7, T10, CLAV, STRN});
+  return in;
+}
+
 // Best rigid transform (Kabsch) taking points a[i] onto b[i].
 bool rigid_fit(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b, Eigen::Matrix3d& R, Eigen::Vector3d& t) {
   const size_t n = a.size();
@@ -59,6 +114,10 @@ bool rigid_fit(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::V
 
 }  // namespace
 
+bool MarkerData::is_absent(int m) const { return std::find(absent.begin(), absent.end(), m) != absent.end(); }
+
+bool has_marker_substitute(int marker) { return substitute_of(marker) != nullptr; }
+
 MarkerData extract_markers(const C3dFile& c3d) {
   const auto& names = marker_names();
   std::vector<int> column(kMarkerCount, -1);
@@ -69,7 +128,7 @@ MarkerData extract_markers(const C3dFile& c3d) {
   }
   std::string missing;
   for (int m = 0; m < kMarkerCount; ++m)
-    if (column[static_cast<size_t>(m)] < 0) missing += (missing.empty() ? "" : ", ") + names[static_cast<size_t>(m)];
+    if (column[static_cast<size_t>(m)] < 0 && !has_marker_substitute(m)) missing += (missing.empty() ? "" : ", ") + names[static_cast<size_t>(m)];
   if (!missing.empty()) throw std::runtime_error(c3d.path + ": missing required markers: " + missing);
   if (c3d.frames == 0) throw std::runtime_error(c3d.path + ": the capture has no frames");
 
@@ -81,7 +140,7 @@ MarkerData extract_markers(const C3dFile& c3d) {
   for (int f = 0; f < d.frames; ++f)
     for (int m = 0; m < kMarkerCount; ++m) {
       const int p = column[static_cast<size_t>(m)];
-      if (!c3d.seen(f, p)) continue;
+      if (p < 0 || !c3d.seen(f, p)) continue;
       const Eigen::Vector3d v = c3d.at(f, p).cast<double>();
       if (v.x() == 0 && v.y() == 0 && v.z() == 0) continue;
       d.at(f, m) = v;
@@ -100,8 +159,15 @@ MarkerData extract_markers(const C3dFile& c3d) {
   for (int m = 0; m < kMarkerCount; ++m) {
     bool any = false;
     for (int f = 0; f < d.frames && !any; ++f) any = d.was_seen(f, m);
-    if (!any) throw std::runtime_error(c3d.path + ": marker " + names[static_cast<size_t>(m)] + " is missing in every frame");
+    if (any) continue;
+    if (!has_marker_substitute(m)) throw std::runtime_error(c3d.path + ": marker " + names[static_cast<size_t>(m)] + " is missing in every frame");
+    d.absent.push_back(m);
   }
+  for (int m : d.absent)
+    for (int in : substitute_inputs(*substitute_of(m)))
+      if (d.is_absent(in))
+        throw std::runtime_error(c3d.path + ": markers " + names[static_cast<size_t>(m)] + " and " + names[static_cast<size_t>(in)] +
+                                 " are both missing: the solver needs one of them");
   return d;
 }
 
@@ -160,6 +226,7 @@ std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
   std::vector<unsigned char> filled = d.seen;
   auto ok = [&](int f, int m) { return filled[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] != 0; };
   for (int m = 0; m < kMarkerCount; ++m) {
+    if (d.is_absent(m)) continue;  // no measurement to fill from: substitute_absent_markers
     int f = 0;
     while (f < F) {
       if (d.was_seen(f, m)) { ++f; continue; }
@@ -205,6 +272,7 @@ std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
     }
   }
   for (int m = 0; m < kMarkerCount; ++m) {
+    if (d.is_absent(m)) continue;
     bool any = false;
     for (int f = 0; f < F && !any; ++f) any = ok(f, m);
     if (!any) throw std::runtime_error("marker " + marker_names()[static_cast<size_t>(m)] + " is missing in every frame");
@@ -212,6 +280,7 @@ std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
   // Pass 2: remaining holes: short ones by cubic Hermite (Catmull-Rom tangents) between the bounding frames,
   // holding the nearest value at the ends of the capture.
   for (int m = 0; m < kMarkerCount; ++m) {
+    if (d.is_absent(m)) continue;
     int f = 0;
     while (f < F) {
       if (ok(f, m)) { ++f; continue; }
@@ -232,7 +301,67 @@ std::vector<GapReport> fill_gaps(MarkerData& d, const GapFillOptions& opt) {
       }
     }
   }
-  for (auto& v : filled) v = 1;
+  for (int m = 0; m < kMarkerCount; ++m)
+    if (!d.is_absent(m))
+      for (int f = 0; f < F; ++f) filled[static_cast<size_t>(f) * kMarkerCount + static_cast<size_t>(m)] = 1;
+  return reports;
+}
+
+std::vector<GapReport> substitute_absent_markers(MarkerData& d) {
+  std::vector<GapReport> reports;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  auto unit = [](const Eigen::Vector3d& v, const Eigen::Vector3d& fallback) {
+    const double n = v.norm();
+    return n > 1e-9 ? Eigen::Vector3d(v / n) : fallback;
+  };
+  auto mid = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return Eigen::Vector3d(0.5 * (a + b)); };
+  for (int m : d.absent) {
+    const Substitute& s = *substitute_of(m);
+    for (int f = 0; f < d.frames; ++f) {
+      auto M = [&](int k) -> const Eigen::Vector3d& { return d.at(f, k); };
+      const Eigen::Vector3d pelvis_left = unit(mid(M(LFWT), M(LBWT)) - mid(M(RFWT), M(RBWT)), Eigen::Vector3d::UnitY());
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      switch (s.rule) {
+        case Stand::corner: x = M(s.a) + M(s.b) - M(s.c); break;
+        case Stand::mirror: {
+          const Eigen::Vector3d back = mid(M(C7), M(T10)), front = mid(M(CLAV), M(STRN));
+          const Eigen::Vector3d centre = mid(back, front);
+          const Eigen::Vector3d tup = unit(mid(M(C7), M(CLAV)) - mid(M(T10), M(STRN)), up);
+          const Eigen::Vector3d left = unit(tup.cross(front - back), pelvis_left);
+          x = M(s.a) - 2 * (M(s.a) - centre).dot(left) * left;
+          break;
+        }
+        case Stand::finger: {
+          const Eigen::Vector3d wrist = mid(M(s.a), M(s.b));
+          x = wrist + 80 * unit(wrist - M(s.c), -up);
+          break;
+        }
+        case Stand::wand: x = mid(M(s.a), M(s.b)) + s.side * 60 * pelvis_left; break;
+        case Stand::toe:
+        case Stand::mt5: {
+          const Eigen::Vector3d fwd = M(s.a) - M(s.b);
+          const Eigen::Vector3d lateral = s.side * unit(up.cross(Eigen::Vector3d(fwd.x(), fwd.y(), 0)), pelvis_left);
+          // Typical offsets of this marker set (medians over the ChoreoNet captures): the toe marker
+          // sits ~70 mm ahead of and ~95 mm medial to the 5th metatarsal marker, which sits ~100 mm
+          // behind and ~50 mm lateral to the toe marker.
+          const Eigen::Vector3d ahead = unit(Eigen::Vector3d(fwd.x(), fwd.y(), 0), Eigen::Vector3d::UnitX());
+          x = s.rule == Stand::toe ? Eigen::Vector3d(M(s.a) + 70 * ahead - 95 * lateral) : Eigen::Vector3d(M(s.a) - 100 * ahead + 50 * lateral);
+          break;
+        }
+        case Stand::heel: {
+          // Typical offset (medians over the ChoreoNet captures, which vary by +-40 mm): ~60 mm
+          // behind, ~70 mm medial to and ~60 mm below the ankle marker.
+          const Eigen::Vector3d fwd = M(s.b) - M(s.a);
+          const Eigen::Vector3d ahead = unit(Eigen::Vector3d(fwd.x(), fwd.y(), 0), Eigen::Vector3d::UnitX());
+          x = M(s.a) - 60 * ahead - 70 * s.side * up.cross(ahead) - 60 * up;
+          break;
+        }
+        case Stand::unused: x = M(STRN); break;  // any finite point: nothing reads it
+      }
+      d.at(f, m) = x;
+    }
+    reports.push_back({marker_names()[static_cast<size_t>(m)], 0, d.frames - 1, std::string("absent from the capture; stands in: ") + s.how});
+  }
   return reports;
 }
 

@@ -39,6 +39,7 @@ SolvedCapture solve_markers(MarkerData markers, const SolveOptions& opt) {
   SolvedCapture out;
   out.rejected_samples = reject_spikes(markers, opt.gaps);
   out.long_gaps = fill_gaps(markers, opt.gaps);
+  for (GapReport& r : substitute_absent_markers(markers)) out.long_gaps.push_back(std::move(r));
   out.centres = compute_joint_centres(markers, opt.body);
   const std::vector<Eigen::Quaterniond> G = compute_segment_frames(markers, out.centres);
   const int F = markers.frames, J = kJointCount;

@@ -25,7 +25,9 @@ struct SolvedCapture {
   std::string path;
   Motion motion;                     // fps = the capture rate (80)
   JointCentres centres;              // the marker-derived targets
-  std::vector<GapReport> long_gaps;  // gaps longer than GapFillOptions::max_short_gap
+  // Gaps longer than GapFillOptions::max_short_gap, then one report (frames 0..F-1) per marker the
+  // capture lacks, saying what stands in for it (substitute_absent_markers).
+  std::vector<GapReport> long_gaps;
   std::vector<JointError> fk_error;  // [J] FK vs centres
   int rejected_samples = 0;          // marker samples dropped as glitches (then gap-filled)
 };

@@ -105,9 +105,9 @@ TEST_CASE("c3d: NaN coordinates are an error naming the marker and frame") {
 
 TEST_CASE("markers: a missing label is named; a marker never seen is named") {
   SynthC3d s = full_marker_set(4);
-  s.labels[5] = "vsk:XXXX";   // T10 gone
-  s.labels[12] = "vsk:YYYY";  // LFRM gone
-  CHECK_THROWS_WITH(extract_markers(parse(write_synth_c3d(s))), Catch::Contains("missing required markers: T10, LFRM"));
+  s.labels[LKNE] = "vsk:XXXX";  // no stand-in for a knee or an ankle marker
+  s.labels[RANK] = "vsk:YYYY";
+  CHECK_THROWS_WITH(extract_markers(parse(write_synth_c3d(s))), Catch::Contains("missing required markers: LKNE, RANK"));
   SynthC3d t = full_marker_set(4);
   for (int f = 0; f < 4; ++f) t.residual[static_cast<size_t>(f) * kMarkerCount + LKNE] = -1;
   CHECK_THROWS_WITH(extract_markers(parse(write_synth_c3d(t))), Catch::Contains("LKNE is missing in every frame"));
