@@ -4,7 +4,9 @@
 // It counts at the C allocator, not only operator new: Eigen, libstdc++ and the C library allocate
 // with malloc/posix_memalign, which an operator-new hook never sees. glibc lets a program replace the
 // malloc family and still reach its own through the __libc_* entry points; operator new and the
-// tensor cache end up here too, so every heap block is counted exactly once.
+// tensor cache end up here too, so every heap block is counted exactly once. Under AddressSanitizer
+// the count comes from ASan's allocation hook instead (see below), so the sanitizer build runs the
+// real binary.
 //
 // CHOREO_ALLOC_TRACE=1 prints a raw backtrace of every allocation inside a counted repetition to
 // stderr (symbolise with addr2line -Cfe choreo), to find where the remaining ones come from.
@@ -44,6 +46,25 @@ inline void count() {
 }
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+#define CHOREO_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CHOREO_ASAN 1
+#endif
+#endif
+
+#ifdef CHOREO_ASAN
+// AddressSanitizer owns the malloc family (replacing it as below would bypass ASan's allocator and
+// crash at the first free). It calls a registered hook on every allocation instead: count there.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*on_malloc)(const volatile void*, std::size_t),
+                                                         void (*on_free)(const volatile void*));
+namespace {
+void on_malloc(const volatile void*, std::size_t) { count(); }
+void on_free(const volatile void*) {}
+const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+}  // namespace
+#else
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -81,3 +102,4 @@ int posix_memalign(void** out, std::size_t align, std::size_t n) {
   return 0;
 }
 }  // extern "C"
+#endif  // CHOREO_ASAN
