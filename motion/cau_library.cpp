@@ -139,7 +139,8 @@ CauLibrary build_cau_library(const std::string& data_dir, const LibraryOptions& 
       it = solved.emplace(r.capture, solve_c3d(c3d)).first;
       lib.skeletons[r.capture] = it->second.motion.skeleton;
       for (const auto& g : it->second.long_gaps)
-        lib.warnings.push_back(c3d + ": long gap in " + g.marker + " frames " + std::to_string(g.first) + ".." + std::to_string(g.last));
+        lib.warnings.push_back(g.filled_by.rfind("absent", 0) == 0 ? c3d + ": marker " + g.marker + " " + g.filled_by
+                                                                  : c3d + ": long gap in " + g.marker + " frames " + std::to_string(g.first) + ".." + std::to_string(g.last));
       if (opt.progress) opt.progress("solved " + c3d + " (" + std::to_string(it->second.motion.frames()) + " frames)");
     }
     const Motion& full = it->second.motion;
