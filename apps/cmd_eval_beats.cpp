@@ -19,7 +19,7 @@ int run_eval_beats(const std::vector<std::string>& argv) {
   if (!args.has("--ref") || !args.has("--est")) throw choreo::cli::UsageError("both --ref and --est are required");
   const double skip = args.get_double("--skip", 0, 1e6);
   const auto ref = trim_before(read_times(args.get("--ref")), skip);
-  const auto est = trim_before(read_times(args.get("--est")), skip);
+  const auto est = trim_before(read_times(args.get("--est"), choreo::audio::EmptyTimes::allow), skip);  // a silent song may have no beats
   const BeatScores s = evaluate_beats(ref, est);
   std::printf("F-measure %.4f\nCemgil %.4f\nCemgil-best %.4f\nP-score %.4f\nCMLc %.4f\nCMLt %.4f\nAMLc %.4f\nAMLt %.4f\n",
               s.f_measure, s.cemgil, s.cemgil_best, s.p_score, s.cml_c, s.cml_t, s.aml_c, s.aml_t);

@@ -16,7 +16,7 @@ int run_eval_onsets(const std::vector<std::string>& argv) {
   if (!args.parse(argv)) return 0;
   if (!args.has("--ref") || !args.has("--est")) throw choreo::cli::UsageError("both --ref and --est are required");
   const double w = args.get_double("--window", 0.001, 1.0);
-  const PRF s = evaluate_onsets(read_times(args.get("--ref")), read_times(args.get("--est")), w);
+  const PRF s = evaluate_onsets(read_times(args.get("--ref")), read_times(args.get("--est"), choreo::audio::EmptyTimes::allow), w);
   std::printf("F-measure %.4f\nPrecision %.4f\nRecall %.4f\n", s.f_measure, s.precision, s.recall);
   return 0;
 }

@@ -38,8 +38,12 @@ int run_convert(const std::vector<std::string>& argv) {
   const int end = end_opt > 0 ? end_opt : F;
   if (end > F) throw cli::usage_error(args, "option --end: " + std::to_string(end) + " is past the capture's " + std::to_string(F) + " frames");
   if (start >= end) throw cli::usage_error(args, "option --start: " + std::to_string(start) + " must be below --end " + std::to_string(end));
-  for (const auto& g : s.long_gaps)
-    std::cerr << in << ": long gap in marker " << g.marker << " frames " << g.first << ".." << g.last << " (filled: " << g.filled_by << ")\n";
+  for (const auto& g : s.long_gaps) {
+    if (g.filled_by.rfind("absent", 0) == 0)
+      std::cerr << "warning: " << in << ": marker " << g.marker << " is " << g.filled_by << "\n";
+    else
+      std::cerr << in << ": long gap in marker " << g.marker << " frames " << g.first << ".." << g.last << " (filled: " << g.filled_by << ")\n";
+  }
   if (s.rejected_samples > 0) std::cerr << in << ": " << s.rejected_samples << " glitched marker samples dropped and refilled\n";
   motion::write_bvh(out, s.motion.slice(start, end - start), bo);
   double worst = 0;

@@ -1,7 +1,7 @@
 // `choreo mocap stitch --cau LIST --beats FILE -o OUT.bvh`: a dance from a CAU sequence and music
 // beat times: clips warped onto the beats, root-aligned, transitions linearly blended.
 // LIST is comma-separated tags or a file with one tag per line; FILE holds one beat time (seconds)
-// per line (further columns, as in madmom's .beats files, are ignored).
+// per line (audio/times_io.h: madmom's .beats files with the beat's position in the bar read too).
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -9,6 +9,7 @@
 
 #include "apps/cli.h"
 #include "apps/cmd_mocap.h"
+#include "audio/times_io.h"
 #include "motion/bvh.h"
 #include "core/io.h"
 #include "motion/stitch.h"
@@ -38,27 +39,6 @@ std::vector<std::string> read_cau_list(const std::string& spec) {
   return tags;
 }
 
-std::vector<double> read_beats(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::vector<double> t;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    std::istringstream ls(line);
-    std::string first;
-    if (!(ls >> first) || first[0] == '#') continue;
-    char* end = nullptr;
-    const double v = std::strtod(first.c_str(), &end);
-    if (end == first.c_str() || *end != '\0' || !std::isfinite(v))
-      throw std::runtime_error(path + ": line " + std::to_string(n) + ": '" + first + "' is not a beat time in seconds");
-    t.push_back(v);
-  }
-  if (t.empty()) throw std::runtime_error(path + ": no beat times");
-  return t;
-}
-
 int run_stitch(const std::vector<std::string>& argv) {
   cli::Args args("mocap stitch", "Build a dance BVH from a CAU sequence and music beat times (linear blending baseline).");
   args.option("--cau", "LIST", "CAU tags, comma-separated, or a file with one per line")
@@ -79,7 +59,7 @@ int run_stitch(const std::vector<std::string>& argv) {
     throw cli::usage_error(args, e.what());
   }
   const auto tags = read_cau_list(args.get("--cau"));
-  const auto beats = read_beats(args.get("--beats"));
+  const auto beats = choreo::audio::read_times(args.get("--beats"));
   const motion::MotionPack pack = motion::MotionPack::load(args.get("--pack"));
   motion::StitchedDance d;
   try {
