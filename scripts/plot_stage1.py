@@ -50,18 +50,18 @@ def plot_curves(rows, out):
 
 def plot_bleu(report, out):
     rows = report["rows"]
-    labels = [f'{r["method"]}\n{r["music"]}, {r["decoding"]}' for r in rows]
+    labels = [f"{r['method']} ({r['music']}, {r['decoding']})" for r in rows]
     mean = lambda v: sum(v) / len(v)
     sd = lambda v: (sum((x - mean(v)) ** 2 for x in v) / len(v)) ** 0.5
     xs = range(len(rows))
-    fig, ax = plt.subplots(figsize=(9, 4), dpi=120)
+    fig, ax = plt.subplots(figsize=(9, 5), dpi=120)
     w = 0.38
     ax.bar([x - w / 2 for x in xs], [mean(r["bleu_single"]) for r in rows], w,
            yerr=[sd(r["bleu_single"]) for r in rows], label="single reference", capsize=3)
     ax.bar([x + w / 2 for x in xs], [mean(r["bleu_multi"]) for r in rows], w,
            yerr=[sd(r["bleu_multi"]) for r in rows], label="multi reference", capsize=3)
     ax.set_xticks(list(xs))
-    ax.set_xticklabels(labels, fontsize=7)
+    ax.set_xticklabels(labels, fontsize=7, rotation=35, ha="right")
     ax.set_ylabel("corpus BLEU-4")
     o = report["options"]
     ax.set_title(f'Stage 1, {o["folds"]}-fold cross-validation by dance ({len(report["dances"])} dances)')
