@@ -5,6 +5,7 @@
 
 #include "apps/assets.h"
 #include "apps/cli.h"
+#include "apps/output_set.h"
 #include "apps/timeline.h"
 #include "apps/method/song_features.h"
 #include "apps/method/stage1.h"
@@ -48,9 +49,10 @@ int run_choreograph(const std::vector<std::string>& argv) {
   const auto units = generate_units(*pred.model, pred.vocab, in.music, in.beats, allowed, pred.unit_beats, gopt);
   if (units.empty()) throw std::runtime_error(song + ": no unit fits the " + std::to_string(in.beats.size()) + " beats found");
   const std::string style = units[0].tag.substr(0, 1);
-  fs::create_directories(out);
-  const std::string path = (fs::path(out) / "timeline.json").string();
-  write_file_atomic(path, timeline_json(song, in, style, gopt, units).dump(1) + "\n");
+  OutputSet files(out, {"timeline.json"});
+  write_file_atomic(files.staged("timeline.json"), timeline_json(song, in, style, gopt, units).dump(1) + "\n");
+  files.commit();
+  const std::string path = files.final_path("timeline.json");
   std::cout << "wrote " << path << " (" << units.size() << " units, style " << style << ", " << in.tempo << " bpm)\n";
   return 0;
 }

@@ -13,6 +13,7 @@
 #include "apps/assets.h"
 #include "apps/cli.h"
 #include "apps/dance_page.h"
+#include "apps/output_set.h"
 #include "apps/timeline.h"
 #include "apps/method/perform.h"
 #include "apps/method/song_features.h"
@@ -60,7 +61,8 @@ int run_dance(const std::vector<std::string>& argv) {
   if (!fs::exists(song)) throw std::runtime_error(song + ": no such file");
   if (fs::exists(out) && !fs::is_directory(out)) throw std::runtime_error(out + ": exists and is not a folder");
 
-  // Everything is computed before anything is written: an error leaves no partial output.
+  // Everything is computed and staged before anything reaches DIR (OutputSet): an error leaves
+  // DIR as it was.
   std::cerr << "dance: loading " << model_path << ", " << pack_dir << "\n";
   Stage1Model pred = load_stage1_model(model_path);
   motion::MotionPack pack = motion::MotionPack::load(pack_dir);
@@ -98,15 +100,16 @@ int run_dance(const std::vector<std::string>& argv) {
   const std::string music_name = "music" + fs::path(song).extension().string();
   page.audio_file = music_name;
 
-  fs::create_directories(out);
-  auto at = [&](const std::string& name) { return (fs::path(out) / name).string(); };
-  write_file_atomic(at("timeline.json"), tl.dump(1) + "\n");
-  motion::write_bvh(at("dance.bvh"), dance.motion);
+  OutputSet files(out, {"timeline.json", "dance.bvh", "beats.txt", music_name, "index.html"});
+  write_file_atomic(files.staged("timeline.json"), tl.dump(1) + "\n");
+  motion::write_bvh(files.staged("dance.bvh"), dance.motion);
   std::ostringstream bt;
   for (double b : in.beats) bt << std::fixed << std::setprecision(3) << b << "\n";
-  write_file_atomic(at("beats.txt"), bt.str());
-  write_file_atomic(at(music_name), read_file(song));
-  write_dance_page(at("index.html"), page);
+  write_file_atomic(files.staged("beats.txt"), bt.str());
+  write_file_atomic(files.staged(music_name), read_file(song));
+  write_dance_page(files.staged("index.html"), page);
+  files.commit();
+  auto at = [&](const std::string& name) { return files.final_path(name); };
   std::cout << "wrote " << at("timeline.json") << " (" << units.size() << " units), " << at("dance.bvh") << " ("
             << dance.motion.frames() << " frames at " << dance.motion.fps << " fps), " << at("index.html") << "\n";
   return 0;

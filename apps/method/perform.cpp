@@ -23,6 +23,15 @@ motion::StitchedDance perform_units(const std::vector<GeneratedUnit>& units, con
   std::vector<double> beat_times(beats.begin() + first, beats.begin() + last + 1);
   motion::StitchedDance dance = motion::stitch_dance(pack, tags, beat_times);
   if (inpaint && inpaint->loaded()) inpaint_transitions(dance, *inpaint);
+  // A damaged clip or net can make NaNs; no output may carry them.
+  const motion::Motion& m = dance.motion;
+  for (int f = 0; f < m.frames(); ++f) {
+    bool ok = m.root_pos[static_cast<size_t>(f)].allFinite();
+    for (int j = 0; j < m.joints() && ok; ++j) ok = m.q(f, j).coeffs().allFinite();
+    if (!ok)
+      throw std::runtime_error("the performed dance has a non-finite value at frame " + std::to_string(f) +
+                               " (a damaged motion clip or inpainting weights)");
+  }
   return dance;
 }
 

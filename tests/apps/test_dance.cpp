@@ -93,3 +93,24 @@ TEST_CASE("dance: bad input gives one clear error, a non-zero exit and no output
   CHECK(log.find("none.safetensors") != std::string::npos);
   CHECK_FALSE(fs::exists(dir + "/o4"));
 }
+
+TEST_CASE("dance: a failure while writing leaves the output folder as it was", "[dance]") {
+  const std::string out = make_temp_dir("dance-keep") + "/out";
+  fs::create_directories(out + "/index.html");  // a folder where the page would go
+  for (const char* name : {"timeline.json", "dance.bvh", "beats.txt", "music.ogg"})
+    choreo::write_file_atomic(out + "/" + name, std::string("old ") + name);
+  std::string log;
+  CHECK(run_command(dance_cmd("'" + song() + "' -o " + out), &log) != 0);
+  CHECK(log.find("index.html") != std::string::npos);
+  for (const char* name : {"timeline.json", "dance.bvh", "beats.txt", "music.ogg"})
+    CHECK(choreo::read_file(out + "/" + name) == std::string("old ") + name);
+  // Nothing is left beside the folder either (no staging folder).
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(out).parent_path())) entries += e.path() != fs::path(out);
+  CHECK(entries == 0);
+  // Without the obstacle, the same folder is updated whole.
+  fs::remove_all(out + "/index.html");
+  REQUIRE(run_command(dance_cmd("'" + song() + "' -o " + out), &log) == 0);
+  CHECK(choreo::read_file(out + "/timeline.json").rfind("old", 0) != 0);
+  CHECK(fs::is_regular_file(out + "/index.html"));
+}
