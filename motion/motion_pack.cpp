@@ -54,17 +54,6 @@ float get_f32(const unsigned char* p) {
   return v;
 }
 
-// FNV-1a, 64-bit: a cheap checksum that any flipped bit or zeroed block of a clip file changes.
-std::uint64_t fnv1a64(const std::string& bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
-std::string hex64(std::uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/rng.h"
+#include "apps/method/weights_check.h"
 #include "core/safetensors.h"
 
 namespace choreo::method {
@@ -37,6 +38,7 @@ void save_stage1_model(const std::string& path, const nn::CAUPredictor& model, c
   extra["options"] = model.options.to_json();
   extra["vocabulary"] = join(vocab.tags);
   extra["unit_beats"] = join(beats);
+  extra[kParamsChecksumKey] = params_checksum(model);
   model.save(path, extra);
 }
 
@@ -76,6 +78,7 @@ Stage1Model load_stage1_model(const std::string& path) {
   Generator gen(0);
   p.model = std::make_unique<nn::CAUPredictor>(o, gen);
   p.model->load_state_dict(f);
+  check_loaded_params(path, *p.model, f.metadata);
   return p;
 }
 

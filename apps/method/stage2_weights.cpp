@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/rng.h"
+#include "apps/method/weights_check.h"
 #include "core/safetensors.h"
 
 namespace choreo::method {
@@ -15,6 +16,8 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   meta_j["options"] = models.joint->options.to_json();
   meta_r["part"] = "root";
   meta_r["options"] = models.root->options.to_json();
+  meta_j[kParamsChecksumKey] = params_checksum(*models.joint);
+  meta_r[kParamsChecksumKey] = params_checksum(*models.root);
   models.joint->save(prefix + "_joint.safetensors", meta_j);
   models.root->save(prefix + "_root.safetensors", meta_r);
 }
@@ -29,6 +32,7 @@ InpaintModels load_inpaint_models(const std::string& prefix) {
     if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");
     auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
     net->load_state_dict(f);
+    check_loaded_params(path, *net, f.metadata);
     (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
   }
   return models;

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <limits>
 #include <set>
 
 #include "apps/method/stage1.h"
@@ -164,8 +165,21 @@ TEST_CASE("stage-1 weights: vocabulary and unit beats travel with the parameters
     REQUIRE(a[k].second.numel() == b[k].second.numel());
     for (index_t i = 0; i < a[k].second.numel(); ++i) REQUIRE(a[k].second.data()[i] == b[k].second.data()[i]);
   }
-  // A file whose metadata disagrees is refused, naming the file.
+  // Damaged parameters are refused: a NaN by name, a changed value by the checksum.
+  const SafetensorsFile pristine = load_safetensors(path);  // its own tensors (copies share storage)
   SafetensorsFile f = load_safetensors(path);
+  f.tensors[0].second.data()[0] = std::numeric_limits<real>::quiet_NaN();
+  save_safetensors(path, f.tensors, f.metadata);
+  CHECK_THROWS_WITH(load_stage1_model(path), Catch::Contains(path) && Catch::Contains(f.tensors[0].first) &&
+                                                 Catch::Contains("non-finite"));
+  f = load_safetensors(path);
+  f.tensors[0].second.data()[0] = pristine.tensors[0].second.data()[0] + real(0.5);
+  save_safetensors(path, f.tensors, f.metadata);
+  CHECK_THROWS_WITH(load_stage1_model(path), Catch::Contains("checksum"));
+  save_safetensors(path, pristine.tensors, pristine.metadata);
+  CHECK_NOTHROW(load_stage1_model(path));
+  // A file whose metadata disagrees is refused, naming the file.
+  f = load_safetensors(path);
   f.metadata["vocabulary"] = "T-1-1,T-2-1,SOD,EOD,NIL";
   save_safetensors(path, f.tensors, f.metadata);
   CHECK_THROWS_WITH(load_stage1_model(path), Catch::Contains(path) && Catch::Contains("does not match"));

@@ -1,0 +1,19 @@
+// Integrity of saved weights, shared by both weights formats: a checksum of every parameter's
+// bytes (in the module's parameter order) recorded in the metadata at save and verified at load,
+// and a refusal of any non-finite parameter, so damaged or diverged weights never reach a dance.
+#pragma once
+#include <map>
+#include <string>
+
+#include "nn/module.h"
+
+namespace choreo::method {
+
+constexpr const char* kParamsChecksumKey = "params_fnv1a64";
+
+std::string params_checksum(const nn::Module& m);
+// Throws "<path>: <problem>": a non-finite parameter (named), or a checksum that does not match
+// the metadata's (files written before checksums were recorded are accepted without one).
+void check_loaded_params(const std::string& path, const nn::Module& m, const std::map<std::string, std::string>& metadata);
+
+}  // namespace choreo::method
