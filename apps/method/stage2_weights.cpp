@@ -16,8 +16,10 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   meta_j["options"] = models.joint->options.to_json();
   meta_r["part"] = "root";
   meta_r["options"] = models.root->options.to_json();
-  meta_j[kParamsChecksumKey] = params_checksum(*models.joint);
-  meta_r[kParamsChecksumKey] = params_checksum(*models.root);
+  meta_j[kParamsChecksumKey] = meta_r["joint_" + std::string(kParamsChecksumKey)] = params_checksum(*models.joint);
+  meta_r[kParamsChecksumKey] = meta_j["root_" + std::string(kParamsChecksumKey)] = params_checksum(*models.root);
+  // Each file names its partner's checksum: a run killed between the two writes, or files from
+  // two runs, are caught as a mismatched pair when loaded.
   models.joint->save(prefix + "_joint.safetensors", meta_j);
   models.root->save(prefix + "_root.safetensors", meta_r);
 }
@@ -25,6 +27,7 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
 InpaintModels load_inpaint_models(const std::string& prefix) {
   InpaintModels models;
   Generator gen(0);
+  std::map<std::string, std::string> joint_meta;
   for (const char* part : {"joint", "root"}) {
     const std::string path = prefix + "_" + part + ".safetensors";
     SafetensorsFile f = load_safetensors(path);
@@ -33,8 +36,14 @@ InpaintModels load_inpaint_models(const std::string& prefix) {
     auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
     net->load_state_dict(f);
     check_loaded_params(path, *net, f.metadata);
+    if (std::string(part) == "joint") joint_meta = f.metadata;
     (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
   }
+  // The pair must come from one save (files written before pairs were recorded are accepted).
+  auto partner = joint_meta.find("root_" + std::string(kParamsChecksumKey));
+  if (partner != joint_meta.end() && partner->second != params_checksum(*models.root))
+    throw std::runtime_error(prefix + "_root.safetensors: not the partner of " + prefix +
+                             "_joint.safetensors (the two files come from different saves)");
   return models;
 }
 

@@ -2,7 +2,10 @@
 // motion (rotations and the root path), and windows past the motion's ends repeat its end frames.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+
 #include "apps/method/stage2.h"
+#include "apps/method/stage2_weights.h"
 #include "motion/quat.h"
 #include "tests/motion/procedural.h"
 
@@ -53,4 +56,29 @@ TEST_CASE("motion_window repeats the end frames past the motion's edges", "[meth
   for (int t = 150 + 20; t < kWindow; ++t)
     for (int p = 0; p < Pj; ++p)
       REQUIRE(joint[static_cast<size_t>(t * Pj + p)] == joint[static_cast<size_t>((149 + 20) * Pj + p)]);
+}
+
+TEST_CASE("stage-2 weights: the pair loads together, a mixed or damaged pair is refused", "[method]") {
+  namespace fs = std::filesystem;
+  auto make = [](std::uint64_t seed) {
+    Generator gen(seed);
+    InpaintModels m;
+    for (const char* part : {"joint", "root"}) {
+      nn::InpaintNetOptions o = nn::InpaintNetOptions::preset(part, "flat32");
+      o.params = std::string(part) == "joint" ? 8 : 7;
+      (std::string(part) == "joint" ? m.joint : m.root) = std::make_unique<nn::InpaintNet>(o, gen);
+    }
+    return m;
+  };
+  const std::string dir = (fs::temp_directory_path() / "choreo_test_stage2_pair").string();
+  fs::create_directories(dir);
+  save_inpaint_models(make(1), dir + "/a", {{"seed", "1"}});
+  save_inpaint_models(make(2), dir + "/b", {{"seed", "2"}});
+  const InpaintModels a = load_inpaint_models(dir + "/a");
+  CHECK(a.loaded());
+  CHECK(a.joint->options.params == 8);
+  // A run killed between the two writes leaves one new file beside an old one.
+  fs::copy_file(dir + "/b_root.safetensors", dir + "/a_root.safetensors", fs::copy_options::overwrite_existing);
+  CHECK_THROWS_WITH(load_inpaint_models(dir + "/a"), Catch::Contains("different saves"));
+  fs::remove_all(dir);
 }
