@@ -42,10 +42,7 @@ int run_choreograph(const std::vector<std::string>& argv) {
   for (int t = 0; t < pred.vocab.size(); ++t) every_cau[static_cast<size_t>(t)] = pred.vocab.is_cau(t);
   const std::vector<bool> allowed = restrict_units(pred.vocab, every_cau, include, exclude);
 
-  std::cerr << "choreograph: analysing " << song << "\n";
-  const SongInput in = analyse_song(song);
-  if (in.beats.size() < 8)
-    throw std::runtime_error(song + ": only " + std::to_string(in.beats.size()) + " beats found — too short or no rhythm to dance to");
+  const SongInput in = analyse_song_to_dance(song, "choreograph");
   const auto units = generate_units(*pred.model, pred.vocab, in.music, in.beats, allowed, pred.unit_beats, gopt);
   if (units.empty()) throw std::runtime_error(song + ": no unit fits the " + std::to_string(in.beats.size()) + " beats found");
   const std::string style = units[0].tag.substr(0, 1);

@@ -69,10 +69,7 @@ int run_dance(const std::vector<std::string>& argv) {
   InpaintModels inpaint;
   if (transition == "inpaint") inpaint = load_inpaint_models(inpaint_prefix);
 
-  std::cerr << "dance: analysing " << song << "\n";
-  SongInput in = analyse_song(song);
-  if (in.beats.size() < 8)
-    throw std::runtime_error(song + ": only " + std::to_string(in.beats.size()) + " beats found — too short or no rhythm to dance to");
+  const SongInput in = analyse_song_to_dance(song, "dance");
   std::cerr << "dance: " << in.duration << " s, " << in.beats.size() << " beats, tempo " << in.tempo << " bpm\n";
 
   const std::vector<bool> allowed = restrict_units(pred.vocab, units_with_motion(pred.vocab, pack), include, exclude);

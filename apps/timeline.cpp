@@ -2,6 +2,8 @@
 #include "apps/timeline.h"
 
 #include <filesystem>
+#include <iostream>
+#include <stdexcept>
 #include <sstream>
 
 namespace choreo::app {
@@ -24,6 +26,15 @@ nlohmann::json timeline_json(const std::string& song, const method::SongInput& i
                            {"beats", u.beats},
                            {"first_beat", u.first_beat}});
   return tl;
+}
+
+method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command) {
+  std::cerr << command << ": analysing " << song << "\n";
+  method::SongInput in = method::analyse_song(song);
+  if (in.beats.size() < 8)
+    throw std::runtime_error(song + ": only " + std::to_string(in.beats.size()) +
+                             " beats found — too short or no rhythm to dance to");
+  return in;
 }
 
 void add_generation_options(cli::Args& args) {

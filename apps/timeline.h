@@ -15,6 +15,10 @@ namespace choreo::app {
 nlohmann::json timeline_json(const std::string& song, const method::SongInput& in, const std::string& style,
                              const method::GenerateOptions& opt, const std::vector<method::GeneratedUnit>& units);
 
+// The song analysed for choosing moves: its features and beats, refused (naming the file) when it
+// has fewer than 8 beats to dance to. `command` prefixes the progress line.
+method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command);
+
 // The generation flags both commands take: --style, --temperature, --top-k, --seed, --include,
 // --exclude; and reading them back (the tag lists are comma-separated).
 void add_generation_options(cli::Args& args);

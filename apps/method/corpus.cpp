@@ -33,7 +33,10 @@ Stage1Corpus load_stage1_corpus(const std::string& choreonet_dir, const std::str
 
 std::vector<bool> hold_out_last_of_each_type(const std::vector<const ExpertDance*>& dances) {
   std::map<std::string, int> last_id;
-  for (const ExpertDance* d : dances) last_id[d->type] = std::max(last_id.count(d->type) ? last_id[d->type] : d->id, d->id);
+  for (const ExpertDance* d : dances) {
+    auto [it, fresh] = last_id.emplace(d->type, d->id);
+    if (!fresh) it->second = std::max(it->second, d->id);
+  }
   std::vector<bool> held(dances.size());
   for (size_t i = 0; i < dances.size(); ++i) held[i] = dances[i]->id == last_id[dances[i]->type];
   return held;

@@ -264,8 +264,9 @@ std::vector<GeneratedUnit> decode_units(const NextUnitScores& scores, const Voca
   for (int tok = 0; tok < V; ++tok)
     if (vocab.is_cau(tok) && allowed_in[static_cast<size_t>(tok)] && !is_pose(tok)) moves_per_style[type_of(tok)]++;
   if (style != "auto" && moves_per_style[style] < kMinMoves)
-    throw std::runtime_error("style " + style + ": the motion pack has only " + std::to_string(moves_per_style[style]) +
-                             " moves of that dance type (need " + std::to_string(kMinMoves) + ")");
+    throw std::runtime_error("style " + style + ": only " + std::to_string(moves_per_style[style]) +
+                             " moves of that dance type can be chosen (need " + std::to_string(kMinMoves) +
+                             "; a motion pack or --include/--exclude limits them)");
   Generator gen(opt.seed);
   std::vector<GeneratedUnit> out;
   std::vector<double> logp(static_cast<size_t>(V));
