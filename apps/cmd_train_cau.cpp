@@ -3,6 +3,7 @@
 
 #include "apps/cli.h"
 #include "apps/stage1_args.h"
+#include "apps/train_resume.h"
 #include "apps/method/corpus.h"
 #include "apps/method/stage1.h"
 #include "apps/method/stage1_weights.h"
@@ -13,7 +14,8 @@ using choreo::app::add_stage1_recipe_options;
 
 namespace {
 
-int run_train_cau(const std::vector<std::string>& argv) {
+int run_train_cau(const std::vector<std::string>& given) {
+  const std::vector<std::string> argv = app::resumed_command_line("train-cau", given);
   cli::Args args("train-cau",
                  "Train the stage-1 CAU predictor (teacher forcing, RMSprop) on the ChoreoNet expert dances.\n"
                  "One dance of each type with music is held out for validation.");
@@ -25,12 +27,14 @@ int run_train_cau(const std::vector<std::string>& argv) {
       .flag("--snap-beats", "centre the training windows on the tracked beats nearest the annotated grid")
       .option("--log", "FILE", "write one JSON line per epoch (epoch, step, train_nll, val_nll, lr)");
   add_stage1_recipe_options(args);
+  app::add_checkpoint_options(args, "200");
   if (!args.parse(argv)) return 0;
   const std::string data = args.get("--data");
   const std::string out = args.get("-o");
   const app::Stage1Recipe recipe = app::read_stage1_recipe(args);
   Stage1TrainOptions opt = recipe.train;
   opt.log_path = args.get("--log");
+  opt.checkpoint = app::checkpoint_plan(args, "train-cau", argv, out);
   const int length = recipe.length;
 
   const Stage1Corpus corpus = load_stage1_corpus(data, args.get("--cache"));
@@ -71,6 +75,7 @@ int run_train_cau(const std::vector<std::string>& argv) {
                      {"val_nll", std::to_string(rep.val_nll)},
                      {"val_top1", std::to_string(rep.val_accuracy)},
                      {"val_top5", std::to_string(rep.val_top5)}});
+  app::remove_checkpoint(opt.checkpoint);
   std::cout << "wrote " << out << ": train nll " << rep.train_nll << ", validation nll " << rep.val_nll << ", top-1 "
             << rep.val_accuracy << ", top-5 " << rep.val_top5 << "\n";
   return 0;

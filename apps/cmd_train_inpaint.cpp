@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "apps/cli.h"
+#include "apps/train_resume.h"
 #include "apps/method/stage2.h"
 #include "apps/method/stage2_weights.h"
 
@@ -12,7 +13,8 @@ using namespace choreo::method;
 
 namespace {
 
-int run_train_inpaint(const std::vector<std::string>& argv) {
+int run_train_inpaint(const std::vector<std::string>& given) {
+  const std::vector<std::string> argv = app::resumed_command_line("train-inpaint", given);
   cli::Args args("train-inpaint",
                  "Train the stage-2 inpainting nets (Adam) on windows of every capture in DATA/raw_c3d;\n"
                  "the capture named by --val is held out and scored against linear blending.");
@@ -25,6 +27,7 @@ int run_train_inpaint(const std::vector<std::string>& argv) {
       .option("--plan", "PLAN", "U-Net channel plan: flat32 or 32-64-128-256", "flat32")
       .option("--val", "NAME", "capture held out for validation", "19")
       .threads("2", "OpenMP threads (results are identical at any count)");
+  app::add_checkpoint_options(args, "100");
   if (!args.parse(argv)) return 0;
   InpaintTrainOptions opt;
   opt.steps = args.get_int("--steps", 1, 10000000);
@@ -33,12 +36,13 @@ int run_train_inpaint(const std::vector<std::string>& argv) {
   opt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
   opt.plan = args.get("--plan");
   if (opt.plan != "flat32" && opt.plan != "32-64-128-256") throw cli::UsageError("--plan must be flat32 or 32-64-128-256");
+  const std::string prefix = args.get("-o");
+  opt.checkpoint = app::checkpoint_plan(args, "train-inpaint", argv, prefix);
   std::vector<motion::Motion> train, val;
   load_captures(args.get("--data") + "/raw_c3d", args.get("--val"), &train, &val);
   if (val.empty()) std::cerr << "train-inpaint: warning: no capture named " << args.get("--val") << ", no validation\n";
   InpaintModels models;
   InpaintReport r = train_inpaint(models, train, val, opt);
-  const std::string prefix = args.get("-o");
   auto num = [](double v) { return std::to_string(v); };
   save_inpaint_models(models, prefix,
                       {{"model", "InpaintNet"}, {"seed", std::to_string(opt.seed)}, {"steps", std::to_string(r.steps)},
@@ -46,6 +50,7 @@ int run_train_inpaint(const std::vector<std::string>& argv) {
                        {"val_capture", args.get("--val")}, {"val_windows", std::to_string(r.val_windows)},
                        {"val_deg_inpaint", num(r.val_deg_inpaint)}, {"val_deg_linear", num(r.val_deg_linear)},
                        {"val_root_mm_inpaint", num(r.val_root_mm_inpaint)}, {"val_root_mm_linear", num(r.val_root_mm_linear)}});
+  app::remove_checkpoint(opt.checkpoint);
   std::cout << "wrote " << prefix << "_joint.safetensors and " << prefix << "_root.safetensors after " << r.steps
             << " steps\nheld-out gaps (" << r.val_windows << " windows of 64 frames): joint error " << r.val_deg_inpaint
             << " deg inpainted vs " << r.val_deg_linear << " deg linear blend; root " << r.val_root_mm_inpaint

@@ -3,6 +3,7 @@
 // so a truncated, corrupt or hostile file gives one clear error line instead of a crash.
 #include "core/safetensors.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -93,6 +94,16 @@ std::uint64_t json_uint(const ojson& v, const std::string& path, const std::stri
   return v.get<std::uint64_t>();
 }
 
+// Makes a rename in path's folder durable (best effort: some file systems refuse to fsync a folder).
+void sync_parent_dir(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
 }  // namespace
 
 const Tensor* SafetensorsFile::find(const std::string& name) const {
@@ -165,6 +176,9 @@ void save_safetensors(const std::string& path, const std::vector<std::pair<std::
       put(chunk.data(), chunk.size() * 4);
     }
   }
+  // Flushed to the disk before the rename: after a crash or power loss the target holds either the
+  // old file or the whole new one (training checkpoints rely on it).
+  if (ok && (std::fflush(f) != 0 || ::fsync(::fileno(f)) != 0)) ok = false;
   if (std::fclose(f) != 0) ok = false;
   if (!ok) {
     std::remove(tmpl.c_str());
@@ -175,6 +189,7 @@ void save_safetensors(const std::string& path, const std::vector<std::pair<std::
     std::remove(tmpl.c_str());
     fail(path, "cannot rename the temporary file into place (" + why + ")");
   }
+  sync_parent_dir(path);
 }
 
 // ---- reading ------------------------------------------------------------------------------------

@@ -79,6 +79,9 @@ class CAUPredictor : public Module {
   std::shared_ptr<Sequential> dec;  // decoders "mlp" and "music"
   std::shared_ptr<Linear> out;
 
+  // The dropout noise stream's state, for training checkpoints (a resumed run must draw the same masks).
+  Generator& dropout_noise() { return noise_; }
+
  private:
   Tensor drop(const Tensor& x);  // dropout with the model's own noise stream
   Generator noise_;

@@ -7,7 +7,7 @@ namespace choreo::nn {
 
 namespace {
 
-const std::string kModel = "model.", kOptim = "optim.";
+const std::string kModel = "model.", kOptim = "optim.", kExtra = "extra.";
 
 std::uint64_t parse_u64(const SafetensorsFile& f, const std::string& key) {
   auto it = f.metadata.find(key);
@@ -38,7 +38,9 @@ CheckpointInfo info_of(const SafetensorsFile& f) {
   info.seed = parse_u64(f, "seed");
   info.rng_offset = parse_u64(f, "rng_offset");
   for (const auto& [k, v] : f.metadata)
-    if (k.compare(0, 6, "extra.") == 0) info.extra[k.substr(6)] = v;
+    if (k.compare(0, kExtra.size(), kExtra) == 0) info.extra[k.substr(kExtra.size())] = v;
+  for (const auto& [name, t] : f.tensors)
+    if (name.compare(0, kExtra.size(), kExtra) == 0) info.tensors.emplace_back(name.substr(kExtra.size()), t);
   return info;
 }
 
@@ -56,7 +58,8 @@ void save_checkpoint(const std::string& path, const Module& model, const Optimiz
   if (info.step < 0) throw std::invalid_argument(path + ": negative step");
   if (opt) meta["optimizer"] = opt->export_state(kOptim, tensors);
   if (sched) meta["scheduler"] = sched->export_state();
-  for (const auto& [k, v] : info.extra) meta["extra." + k] = v;
+  for (const auto& [k, v] : info.extra) meta[kExtra + k] = v;
+  for (const auto& [name, t] : info.tensors) tensors.emplace_back(kExtra + name, t);
   save_safetensors(path, tensors, meta);
 }
 
@@ -67,9 +70,10 @@ CheckpointInfo load_checkpoint(const std::string& path, Module& model, Optimizer
   CheckpointInfo info = info_of(f);
   if (info.model_type != model.type())
     throw std::runtime_error(path + ": checkpoint holds a " + info.model_type + ", not a " + model.type());
-  // Every tensor must belong to the model or the optimizer: nothing unexplained in the file.
+  // Every tensor must belong to the model, the optimizer or the caller: nothing unexplained in the file.
   for (const auto& [name, t] : f.tensors)
-    if (name.compare(0, kModel.size(), kModel) != 0 && name.compare(0, kOptim.size(), kOptim) != 0)
+    if (name.compare(0, kModel.size(), kModel) != 0 && name.compare(0, kOptim.size(), kOptim) != 0 &&
+        name.compare(0, kExtra.size(), kExtra) != 0)
       throw std::runtime_error(path + ": " + name + ": unexpected tensor in a checkpoint");
   if (opt && f.metadata.count("optimizer") == 0)
     throw std::runtime_error(path + ": checkpoint has no optimizer state (weights only)");

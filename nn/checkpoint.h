@@ -1,7 +1,7 @@
 // Training checkpoints: one safetensors file holding the model's parameters ("model.<name>"), the
 // optimizer's state ("optim.<name>.<buffer>") and metadata — format tag, model type, the model's
 // config JSON, training step, RNG seed and offset, optimizer and scheduler state JSON, plus any
-// caller extras. Written atomically (save_safetensors); loading validates the format tag, the model
+// caller extras (strings in the metadata, tensors as "extra.<name>"). Written atomically (save_safetensors); loading validates the format tag, the model
 // type, every tensor name and shape, and the optimizer state, with "<path>: <problem>" errors and
 // nothing changed on failure of the model part. A PyTorch module loads the "model." tensors with
 // strict=True after stripping the prefix (tools/check_torch_load.py does exactly that).
@@ -22,6 +22,7 @@ struct CheckpointInfo {
   long step = 0;            // optimizer steps taken
   std::uint64_t seed = 0, rng_offset = 0;  // the training Generator's state
   std::map<std::string, std::string> extra;  // anything else the caller wants kept
+  NamedTensors tensors;                       // extra tensors the caller keeps, stored as "extra.<name>"
 };
 
 constexpr const char* kCheckpointFormat = "choreo-checkpoint-1";

@@ -8,7 +8,8 @@ namespace choreo::method {
 
 class Progress {
  public:
-  Progress(std::string what, long total);
+  // `already`: units done before this process started (a resumed run); the rate counts only new ones.
+  Progress(std::string what, long total, long already = 0);
   static constexpr double kNoLoss = -1e300;
   void tick(const std::string& stage, double loss = kNoLoss);  // one unit of work done
   void note(const std::string& line);                         // a line of its own (e.g. validation)
@@ -16,7 +17,7 @@ class Progress {
 
  private:
   std::string what_;
-  long total_, done_ = 0;
+  long total_, done_ = 0, already_ = 0;
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 

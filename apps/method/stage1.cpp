@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <numeric>
@@ -15,8 +16,10 @@
 
 #include "apps/method/progress.h"
 #include "core/autograd.h"
+#include "core/io.h"
 #include "core/ops.h"
 #include "core/optim.h"
+#include "nn/checkpoint.h"
 
 namespace choreo::method {
 
@@ -175,20 +178,114 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
   rep.val_sequences = static_cast<int>(val.size());
   const size_t steps_per_epoch = (train.size() + static_cast<size_t>(opt.batch) - 1) / static_cast<size_t>(opt.batch);
   if (opt.patience > 0 && val.empty()) throw std::invalid_argument("stage 1: early stopping needs validation sequences");
-  std::ofstream log;
-  if (!opt.log_path.empty()) {
-    log.open(opt.log_path);
-    if (!log) throw std::runtime_error(opt.log_path + ": cannot write the training log");
-  }
-  const bool every_epoch = !val.empty() && (opt.patience > 0 || log.is_open());
   std::vector<std::vector<real>> best;  // the best epoch's parameters (early stopping)
   double best_nll = std::numeric_limits<double>::infinity(), best_acc = 0, best_top5 = 0;
   int since_best = 0;
-  Progress progress("train cau", static_cast<long>(steps_per_epoch) * opt.epochs);
-  for (int epoch = 0; epoch < opt.epochs; ++epoch) {
+
+  // The loop's position: epoch, next batch start within it, the epoch's loss so far, and the
+  // random stream's offset when the epoch drew its order (to draw the same order again on resume).
+  int first_epoch = 0;
+  size_t first_batch = 0;
+  double epoch_loss = 0;
+  std::uint64_t epoch_rng = 0;
+  long log_bytes = 0;
+  const CheckpointPlan& ck = opt.checkpoint;
+  // What the run trains on, so that a resume on other data is refused rather than silently different.
+  std::uint64_t data_hash = kFnv1a64Start;
+  for (const auto* set : {&train, &val})
+    for (const TrainingSequence& q : *set) {
+      data_hash = fnv1a64(q.centers_s.data(), q.centers_s.size() * sizeof(double), data_hash);
+      data_hash = fnv1a64(q.target.data(), q.target.size() * sizeof(int), data_hash);
+      data_hash = fnv1a64(q.y_prev.data(), q.y_prev.size() * sizeof(int), data_hash);
+      data_hash = fnv1a64(q.music->x.data(), q.music->x.size() * sizeof(float), data_hash);
+    }
+  if (ck.resume) {
+    nn::CheckpointInfo info = nn::load_checkpoint(ck.path, model, &rms);
+    if (info.extra["data"] != hex64(data_hash))
+      throw std::runtime_error(ck.path + ": the training data (or their split) differ from the checkpointed run's");
+    gen.set_state(info.seed, info.rng_offset);
+    model.dropout_noise().set_state(model.dropout_noise().seed(),
+                                    static_cast<std::uint64_t>(extra_long(info, "dropout_rng", ck.path)));
+    rep.steps = static_cast<int>(info.step);
+    first_epoch = static_cast<int>(extra_long(info, "epoch", ck.path));
+    first_batch = static_cast<size_t>(extra_long(info, "batch_start", ck.path));
+    epoch_loss = extra_double(info, "epoch_loss", ck.path);
+    epoch_rng = static_cast<std::uint64_t>(extra_long(info, "epoch_rng", ck.path));
+    log_bytes = extra_long(info, "log_bytes", ck.path);
+    rep.train_nll = extra_double(info, "train_nll", ck.path);
+    rep.val_nll = extra_double(info, "val_nll", ck.path);
+    rep.val_accuracy = extra_double(info, "val_top1", ck.path);
+    rep.val_top5 = extra_double(info, "val_top5", ck.path);
+    rep.epochs = static_cast<int>(extra_long(info, "epochs_done", ck.path));
+    rep.best_epoch = static_cast<int>(extra_long(info, "best_epoch", ck.path));
+    since_best = static_cast<int>(extra_long(info, "since_best", ck.path));
+    best_nll = extra_double(info, "best_nll", ck.path);
+    best_acc = extra_double(info, "best_top1", ck.path);
+    best_top5 = extra_double(info, "best_top5", ck.path);
+    for (const auto& [name, t] : info.tensors) best.emplace_back(t.data(), t.data() + t.numel());
+    if (!best.empty() && best.size() != model.named_parameters().size())
+      throw std::runtime_error(ck.path + ": checkpoint keeps " + std::to_string(best.size()) +
+                               " best-epoch tensors for a model of " + std::to_string(model.named_parameters().size()));
+    if (first_epoch >= opt.epochs || first_batch > train.size() || rep.steps < 0)
+      throw std::runtime_error(ck.path + ": checkpoint position (epoch " + std::to_string(first_epoch) +
+                               ") does not fit this run");
+  }
+  auto save = [&](int epoch, size_t next_batch) {
+    nn::CheckpointInfo info{model.type(), model.options.to_json(), rep.steps, gen.seed(), gen.offset(), ck.extra, {}};
+    auto put = [&](const char* k, const std::string& v) { info.extra[k] = v; };
+    put("data", hex64(data_hash));
+    put("epoch", std::to_string(epoch));
+    put("batch_start", std::to_string(next_batch));
+    put("epoch_loss", exact_text(epoch_loss));
+    put("epoch_rng", std::to_string(epoch_rng));
+    put("dropout_rng", std::to_string(model.dropout_noise().offset()));
+    put("log_bytes", std::to_string(log_bytes));
+    put("train_nll", exact_text(rep.train_nll));
+    put("val_nll", exact_text(rep.val_nll));
+    put("val_top1", exact_text(rep.val_accuracy));
+    put("val_top5", exact_text(rep.val_top5));
+    put("epochs_done", std::to_string(rep.epochs));
+    put("best_epoch", std::to_string(rep.best_epoch));
+    put("since_best", std::to_string(since_best));
+    put("best_nll", exact_text(best_nll));
+    put("best_top1", exact_text(best_acc));
+    put("best_top5", exact_text(best_top5));
+    const NamedTensors params = model.named_parameters();
+    for (size_t k = 0; k < best.size(); ++k) {
+      Tensor t = Tensor::empty(params[k].second.shape());
+      std::copy(best[k].begin(), best[k].end(), t.data());
+      info.tensors.emplace_back("best." + params[k].first, t);
+    }
+    nn::save_checkpoint(ck.path, model, &rms, info);
+  };
+
+  // The log continues where the checkpoint left it (lines written after it are written again).
+  std::ofstream log;
+  if (!opt.log_path.empty()) {
+    if (ck.resume) {
+      std::error_code ec;
+      if (std::filesystem::file_size(opt.log_path, ec) < static_cast<std::uintmax_t>(log_bytes) || ec)
+        throw std::runtime_error(opt.log_path + ": the training log is shorter than its checkpoint says (" +
+                                 std::to_string(log_bytes) + " bytes)");
+      std::filesystem::resize_file(opt.log_path, static_cast<std::uintmax_t>(log_bytes));
+      log.open(opt.log_path, std::ios::app);
+    } else {
+      log.open(opt.log_path);
+    }
+    if (!log) throw std::runtime_error(opt.log_path + ": cannot write the training log");
+  }
+  const bool every_epoch = !val.empty() && (opt.patience > 0 || log.is_open());
+  Progress progress("train cau", static_cast<long>(steps_per_epoch) * opt.epochs, rep.steps);
+  if (ck.resume) progress.note("resuming " + ck.path + " at step " + std::to_string(rep.steps));
+  for (int epoch = first_epoch; epoch < opt.epochs; ++epoch) {
+    const bool resumed_epoch = ck.resume && epoch == first_epoch;
+    const std::uint64_t now_rng = gen.offset();
+    if (resumed_epoch) gen.set_state(gen.seed(), epoch_rng);  // draw the epoch's order again
+    epoch_rng = gen.offset();
     std::vector<int> order = randperm(static_cast<int>(train.size()), gen);
-    double epoch_loss = 0;
-    for (size_t s = 0; s < train.size(); s += static_cast<size_t>(opt.batch)) {
+    if (resumed_epoch) gen.set_state(gen.seed(), now_rng);
+    if (!resumed_epoch) epoch_loss = 0;
+    for (size_t s = resumed_epoch ? first_batch : 0; s < train.size(); s += static_cast<size_t>(opt.batch)) {
       const size_t e = std::min(train.size(), s + static_cast<size_t>(opt.batch));
       Tensor windows;
       std::vector<int> y_prev, target;
@@ -202,6 +299,7 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
       epoch_loss += loss.item();
       rep.steps++;
       progress.tick("epoch " + std::to_string(epoch + 1) + "/" + std::to_string(opt.epochs), loss.item());
+      if (ck.due(rep.steps)) save(epoch, e);
     }
     rep.train_nll = epoch_loss / static_cast<double>(steps_per_epoch);
     rep.epochs = epoch + 1;
@@ -216,6 +314,7 @@ Stage1Report train_stage1(nn::CAUPredictor& model, const std::vector<TrainingSeq
           << ", \"val_nll\": ";
       if (evaluated) log << rep.val_nll; else log << "null";
       log << ", \"lr\": " << rms.lr() << "}\n" << std::flush;
+      log_bytes = static_cast<long>(log.tellp());
     }
     if (opt.patience > 0) {
       if (rep.val_nll < best_nll) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "apps/method/choreography.h"
+#include "apps/method/resumable.h"
 #include "core/rng.h"
 #include "core/tensor.h"
 #include "nn/cau_predictor.h"
@@ -59,6 +60,10 @@ struct Stage1TrainOptions {
   // without a new best, stop and restore the best epoch's parameters. 0 = train every epoch.
   int patience = 0;
   std::string log_path;     // JSON lines, one per epoch: epoch, step, train_nll, val_nll, lr
+  // Full checkpoints (model, RMSprop state, both random streams, the loop's position, the log's
+  // length) every checkpoint.every steps; with checkpoint.resume the run continues from one and
+  // ends with the same bytes as a run never stopped.
+  CheckpointPlan checkpoint;
 };
 
 // Augmented window: like music_window, but chroma bins rolled by `semitones` and frames read at

@@ -10,11 +10,13 @@
 
 #include "apps/method/progress.h"
 #include "core/autograd.h"
+#include "core/io.h"
 #include "core/ops.h"
 #include "core/optim.h"
 #include "motion/blend.h"
 #include "motion/quat.h"
 #include "motion/solver.h"
+#include "nn/checkpoint.h"
 
 namespace fs = std::filesystem;
 
@@ -149,11 +151,21 @@ void gap_errors(const Motion& truth, const Motion& test, int gs, int len, double
   *mm = p / len;
 }
 
-std::unique_ptr<nn::InpaintNet> make_net(int params, const std::string& plan, Generator& gen) {
+std::shared_ptr<nn::InpaintNet> make_net(int params, const std::string& plan, Generator& gen) {
   nn::InpaintNetOptions o = nn::InpaintNetOptions::preset(params == 7 ? "root" : "joint", plan);
   o.params = params;
-  return std::make_unique<nn::InpaintNet>(o, gen);
+  return std::make_shared<nn::InpaintNet>(o, gen);
 }
+
+// The two sub-models as one module ("joint.*", "root.*") so that one optimizer and one checkpoint
+// hold the pair. Adam is elementwise, so one Adam over both nets steps exactly as one per net would.
+class InpaintPair : public nn::Module {
+ public:
+  InpaintPair(std::shared_ptr<nn::InpaintNet> joint, std::shared_ptr<nn::InpaintNet> root) : Module("InpaintPair") {
+    register_module("joint", std::move(joint));
+    register_module("root", std::move(root));
+  }
+};
 
 }  // namespace
 
@@ -250,17 +262,40 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
   }
   models.joint->train();
   models.root->train();
+  InpaintPair pair(models.joint, models.root);
   AdamOptions ao;
   ao.lr = opt.lr;
-  Adam adam_j(models.joint->named_parameters(), ao), adam_r(models.root->named_parameters(), ao);
+  Adam adam(pair.named_parameters(), ao);
   InpaintReport rep;
   rep.train_windows = static_cast<int>(total_frames);
-  Progress progress("train inpaint", opt.steps);
+  const CheckpointPlan& ck = opt.checkpoint;
+  // What the run trains on, so that a resume on other captures is refused rather than silently different.
+  std::uint64_t data_hash = kFnv1a64Start;
+  for (const Motion* m : usable) {
+    data_hash = fnv1a64(m->root_pos.data(), m->root_pos.size() * sizeof(Eigen::Vector3d), data_hash);
+    data_hash = fnv1a64(m->rot.data(), m->rot.size() * sizeof(Eigen::Quaterniond), data_hash);
+  }
+  if (ck.resume) {
+    nn::CheckpointInfo info = nn::load_checkpoint(ck.path, pair, &adam);
+    if (info.extra["data"] != hex64(data_hash))
+      throw std::runtime_error(ck.path + ": the training captures differ from the checkpointed run's");
+    gen.set_state(info.seed, info.rng_offset);
+    rep.steps = static_cast<int>(info.step);
+    rep.final_joint_loss = extra_double(info, "joint_loss", ck.path);
+    rep.final_root_loss = extra_double(info, "root_loss", ck.path);
+    if (rep.steps > opt.steps)
+      throw std::runtime_error(ck.path + ": checkpoint is at step " + std::to_string(rep.steps) + " of a " +
+                               std::to_string(opt.steps) + "-step run");
+  }
+  const std::string config = "{\"joint\": " + models.joint->options.to_json() +
+                             ", \"root\": " + models.root->options.to_json() + "}";
+  Progress progress("train inpaint", opt.steps, rep.steps);
+  if (ck.resume) progress.note("resuming " + ck.path + " at step " + std::to_string(rep.steps));
   const index_t B = opt.batch;
   Tensor jt = Tensor::empty({B, kWindow, Pj}), rt = Tensor::empty({B, kWindow, 7});
   Tensor ji = Tensor::empty({B, kWindow, Pj}), ri = Tensor::empty({B, kWindow, 7});
   Tensor jl = Tensor::empty({B, kWindow, Pj}), rl = Tensor::empty({B, kWindow, 7});
-  for (int step = 0; step < opt.steps; ++step) {
+  for (int step = rep.steps; step < opt.steps; ++step) {
     for (index_t b = 0; b < B; ++b) {
       // A window start uniform over all valid starts of all motions.
       long k = static_cast<long>(gen.uniform() * static_cast<double>(total_frames));
@@ -273,21 +308,26 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     ri.copy_from(rt);
     zero_gap(ji);
     zero_gap(ri);
-    adam_j.zero_grad();
-    adam_r.zero_grad();
+    adam.zero_grad();
     Tensor pj = add(models.joint->forward(ji), jl);
     Tensor lj = geodesic_loss(reshape(pj, Shape{B, kWindow, Pj / 4, 4}), reshape(jt, Shape{B, kWindow, Pj / 4, 4}),
                               Reduction::Mean);
     lj.backward();
-    adam_j.step();
     Tensor pr = add(models.root->forward(ri), rl);
     Tensor lr = l1_loss(pr, rt);
     lr.backward();
-    adam_r.step();
+    adam.step();
     rep.final_joint_loss = lj.item();
     rep.final_root_loss = lr.item();
     rep.steps++;
     progress.tick("joint (geodesic) + root", lj.item());  // the loss shown is the joint net's
+    if (ck.due(rep.steps) && rep.steps < opt.steps) {
+      nn::CheckpointInfo info{pair.type(), config, rep.steps, gen.seed(), gen.offset(), ck.extra, {}};
+      info.extra["data"] = hex64(data_hash);
+      info.extra["joint_loss"] = exact_text(rep.final_joint_loss);
+      info.extra["root_loss"] = exact_text(rep.final_root_loss);
+      nn::save_checkpoint(ck.path, pair, &adam, info);
+    }
   }
   progress.done();
   InpaintReport ev = evaluate_inpaint(models, val);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/method/resumable.h"
 #include "motion/skeleton.h"
 #include "motion/stitch.h"
 #include "nn/inpaint_net.h"
@@ -23,7 +24,7 @@ namespace choreo::method {
 constexpr int kWindow = 192, kGapStart = 64, kGap = 64;
 
 struct InpaintModels {
-  std::unique_ptr<nn::InpaintNet> joint, root;
+  std::shared_ptr<nn::InpaintNet> joint, root;
   bool loaded() const { return joint && root; }
 };
 
@@ -47,6 +48,9 @@ struct InpaintTrainOptions {
   double lr = 1e-3;  // Adam
   std::uint64_t seed = 0;
   std::string plan = "flat32";
+  // Full checkpoints of the pair (both nets, Adam's state, the window sampler's offset, the step)
+  // every checkpoint.every steps, as one file; with checkpoint.resume the run continues from one.
+  CheckpointPlan checkpoint;
 };
 
 struct InpaintReport {

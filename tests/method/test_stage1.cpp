@@ -10,6 +10,7 @@
 #include "apps/method/stage1_weights.h"
 #include "core/io.h"
 #include "core/safetensors.h"
+#include "tests/support/shared_data.h"
 
 using namespace choreo;
 using namespace choreo::method;
@@ -187,4 +188,54 @@ TEST_CASE("stage-1 weights: vocabulary and unit beats travel with the parameters
   save_safetensors(path, f.tensors, f.metadata);
   CHECK_THROWS_WITH(load_stage1_model(path), Catch::Contains("SOD, EOD, NIL"));
   std::filesystem::remove(path);
+}
+
+TEST_CASE("train_stage1 resumed from a mid-epoch checkpoint ends bit-identical to the unbroken run", "[method]") {
+  const Vocabulary v = Vocabulary::from_tags({"C-1-1", "C-2-1", "C-3-1"});
+  const MusicMatrix music = ramp_music(1000, 14);
+  std::vector<TrainingSequence> train;
+  for (int k = 0; k < 5; ++k) {
+    ExpertDance d = small_dance();
+    d.start_frame += 5 * k;  // five slightly different dances
+    for (auto& s : make_sequences(d, music, v, 3)) train.push_back(s);
+  }
+  const std::vector<TrainingSequence> val = make_sequences(small_dance(), music, v, 100);
+  const std::string dir = choreo::test::make_temp_dir("stage1-resume");
+  Stage1TrainOptions opt;
+  opt.epochs = 3;
+  opt.batch = 2;
+  opt.patience = 10;    // keeps the best epoch's tensors in the checkpoint too
+  opt.jitter_s = 0.05;  // and draws augmentation from the training stream
+  opt.log_path = dir + "/log.jsonl";
+  opt.checkpoint.path = dir + "/run.ckpt";
+  const int per_epoch = (static_cast<int>(train.size()) + 1) / 2;
+  opt.checkpoint.every = per_epoch + 1;  // the trainer leaves the last one (the command removes it), mid-epoch here
+  nn::CAUPredictorOptions mo = tiny_options(v.size());
+  mo.dropout = 0.2;  // and the model's own dropout stream
+  Generator g1(5);
+  nn::CAUPredictor whole(mo, g1);
+  const Stage1Report a = train_stage1(whole, train, val, opt);
+  REQUIRE(a.steps == 3 * per_epoch);
+  REQUIRE(a.steps / (per_epoch + 1) * (per_epoch + 1) % per_epoch != 0);  // not at an epoch's end
+  const std::string whole_log = read_file(opt.log_path);
+
+  Generator g2(5);
+  nn::CAUPredictor resumed(mo, g2);  // freshly initialised: everything must come from the checkpoint
+  opt.checkpoint.resume = true;
+  const Stage1Report b = train_stage1(resumed, train, val, opt);
+  CHECK(b.steps == a.steps);
+  CHECK(b.train_nll == a.train_nll);
+  CHECK(b.val_nll == a.val_nll);
+  CHECK(b.best_epoch == a.best_epoch);
+  const auto pa = whole.named_parameters(), pb = resumed.named_parameters();
+  for (size_t k = 0; k < pa.size(); ++k)
+    CHECK(std::equal(pa[k].second.data(), pa[k].second.data() + pa[k].second.numel(), pb[k].second.data()));
+  CHECK(read_file(opt.log_path) == whole_log);
+
+  // Other training data than the checkpointed run's: refused.
+  std::vector<TrainingSequence> fewer(train.begin(), train.end() - 1);
+  Generator g3(5);
+  nn::CAUPredictor other(mo, g3);
+  CHECK_THROWS_WITH(train_stage1(other, fewer, val, opt), Catch::Contains("the training data (or their split) differ"));
+  std::filesystem::remove_all(dir);
 }

@@ -180,3 +180,27 @@ TEST_CASE("checkpoint: resuming from a checkpoint continues bit-identically", "[
   CHECK_THROWS_WITH(load_checkpoint(wpath, c), Catch::Contains("not a choreo checkpoint"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("checkpoint: the caller's extra tensors come back by name and value, and nothing else is accepted",
+          "[checkpoint]") {
+  const std::string dir = test::make_temp_dir("ckpt-extra");
+  const std::string path = dir + "/c.safetensors";
+  Generator gen(3);
+  InpaintNet m(InpaintNetOptions::preset("root"), gen);
+  Tensor kept = Tensor::empty({2, 3});
+  for (index_t i = 0; i < kept.numel(); ++i) kept.data()[i] = static_cast<real>(0.25 * static_cast<double>(i) - 1);
+  CheckpointInfo info{m.type(), m.options.to_json(), 5, 3, 7, {{"k", "v"}}, {{"best.w", kept}}};
+  save_checkpoint(path, m, nullptr, info);
+  const CheckpointInfo back = load_checkpoint(path, m);
+  REQUIRE(back.tensors.size() == 1);
+  CHECK(back.tensors[0].first == "best.w");
+  CHECK(back.tensors[0].second.shape() == kept.shape());
+  for (index_t i = 0; i < kept.numel(); ++i) CHECK(back.tensors[0].second.data()[i] == kept.data()[i]);
+  CHECK(read_checkpoint_info(path).tensors.size() == 1);
+  // A tensor outside model./optim./extra. is still refused.
+  SafetensorsFile f = load_safetensors(path);
+  f.tensors.emplace_back("stray", kept);
+  save_safetensors(path, f.tensors, f.metadata);
+  CHECK_THROWS_WITH(load_checkpoint(path, m), Catch::Contains(path + ": stray: unexpected tensor"));
+  std::filesystem::remove_all(dir);
+}
