@@ -27,7 +27,7 @@ int run_train_cau(const std::vector<std::string>& given) {
       .flag("--snap-beats", "centre the training windows on the tracked beats nearest the annotated grid")
       .option("--log", "FILE", "write one JSON line per epoch (epoch, step, train_nll, val_nll, lr)");
   add_stage1_recipe_options(args);
-  app::add_checkpoint_options(args, "200");
+  app::add_checkpoint_options(args, "50");
   if (!args.parse(argv)) return 0;
   const std::string data = args.get("--data");
   const std::string out = args.get("-o");

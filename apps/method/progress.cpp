@@ -6,7 +6,12 @@
 namespace choreo::method {
 
 Progress::Progress(std::string what, long total, long already)
-    : what_(std::move(what)), total_(total), done_(already), already_(already), start_(std::chrono::steady_clock::now()), last_print_(start_) {}
+    : what_(std::move(what)),
+      total_(total),
+      done_(already),
+      already_(already),
+      start_(std::chrono::steady_clock::now()),
+      last_print_(start_) {}
 
 void Progress::tick(const std::string& stage, double loss) {
   done_++;
