@@ -5,6 +5,7 @@
 #include "apps/cli.h"
 #include "audio/decode.h"
 #include "audio/features.h"
+#include "audio/style_tempo.h"
 #include "audio/times_io.h"
 #include "core/io.h"
 
@@ -17,12 +18,22 @@ int run_beats(const std::vector<std::string>& argv) {
       .option("-o", "FILE", "write the beats to FILE (atomically) instead of stdout")
       .option("--min-bpm", "BPM", "slowest tempo tracked", "55")
       .option("--max-bpm", "BPM", "fastest tempo tracked", "215")
+      .option("--style", "S", "track in the tempo range of this dance: C, R, T or W (instead of --min/--max-bpm)")
       .flag("--tempo", "print the tempo (bpm) on stderr too")
       .flag("--strict", "treat a truncated file as an error");
   if (!args.parse(argv)) return 0;
   FeatureOptions opt;
   opt.dbn.min_bpm = args.get_double("--min-bpm", 20, 400);
   opt.dbn.max_bpm = args.get_double("--max-bpm", 20, 400);
+  if (args.has("--style")) {
+    if (args.has("--min-bpm") || args.has("--max-bpm"))
+      throw choreo::cli::UsageError("--style sets the tempo range: give it or --min-bpm/--max-bpm, not both");
+    try {
+      use_style_tempo(opt.dbn, args.get("--style"));
+    } catch (const std::invalid_argument& e) {
+      throw choreo::cli::UsageError(std::string("--style: ") + e.what());
+    }
+  }
   if (opt.dbn.max_bpm <= opt.dbn.min_bpm * 1.05) throw choreo::cli::UsageError("--max-bpm must exceed --min-bpm");
   if (60.0 * kFeatureFps / opt.dbn.min_bpm - 60.0 * kFeatureFps / opt.dbn.max_bpm > 250)
     throw choreo::cli::UsageError("tempo range too wide (at most 250 beat periods of 10 ms)");

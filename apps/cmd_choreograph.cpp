@@ -42,7 +42,7 @@ int run_choreograph(const std::vector<std::string>& argv) {
   for (int t = 0; t < pred.vocab.size(); ++t) every_cau[static_cast<size_t>(t)] = pred.vocab.is_cau(t);
   const std::vector<bool> allowed = restrict_units(pred.vocab, every_cau, include, exclude);
 
-  const SongInput in = analyse_song_to_dance(song, "choreograph");
+  const SongInput in = analyse_song_to_dance(song, "choreograph", gopt.style);
   const auto units = generate_units(*pred.model, pred.vocab, in.music, in.beats, allowed, pred.unit_beats, gopt);
   if (units.empty()) throw std::runtime_error(song + ": no unit fits the " + std::to_string(in.beats.size()) + " beats found");
   const std::string style = units[0].tag.substr(0, 1);

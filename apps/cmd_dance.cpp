@@ -69,7 +69,7 @@ int run_dance(const std::vector<std::string>& argv) {
   InpaintModels inpaint;
   if (transition == "inpaint") inpaint = load_inpaint_models(inpaint_prefix);
 
-  const SongInput in = analyse_song_to_dance(song, "dance");
+  const SongInput in = analyse_song_to_dance(song, "dance", gopt.style);
   std::cerr << "dance: " << in.duration << " s, " << in.beats.size() << " beats, tempo " << in.tempo << " bpm\n";
 
   const std::vector<bool> allowed = restrict_units(pred.vocab, units_with_motion(pred.vocab, pack), include, exclude);

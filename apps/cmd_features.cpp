@@ -13,6 +13,7 @@
 #include "audio/decode.h"
 #include "audio/feature_files.h"
 #include "audio/features.h"
+#include "audio/style_tempo.h"
 #include "audio/parallel.h"
 
 namespace {
@@ -51,8 +52,17 @@ int run_features(const std::vector<std::string>& argv) {
       .option("-o", "DIR", "output folder (created if needed)")
       .option("--jobs", "N", "songs processed at once (default: hardware threads)")
       .flag("--strict", "treat a truncated file as an error (default: warn and analyse the decodable part)")
+      .option("--style", "S", "track the beats in the tempo range of this dance: C, R, T or W")
       .flag("--quiet", "no progress on stderr");
   if (!args.parse(argv)) return 0;
+  FeatureOptions fopt;
+  if (args.has("--style")) {
+    try {
+      use_style_tempo(fopt.dbn, args.get("--style"));
+    } catch (const std::invalid_argument& e) {
+      throw choreo::cli::UsageError(std::string("--style: ") + e.what());
+    }
+  }
   if (!args.has("-o")) throw choreo::cli::UsageError("missing -o DIR");
   const std::string out = args.get("-o");
   const auto& songs = args.positionals();
@@ -76,7 +86,7 @@ int run_features(const std::vector<std::string>& argv) {
       DecodeOptions dopt;
       dopt.allow_truncated = !strict;
       const Audio a = load_audio(songs[i], &info, dopt);
-      const SongFeatures f = extract_features(a.samples);
+      const SongFeatures f = extract_features(a.samples, fopt);
       write_song_outputs(out, names[i], f, songs[i], info);
       dur = a.duration();
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();

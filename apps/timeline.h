@@ -17,7 +17,8 @@ nlohmann::json timeline_json(const std::string& song, const method::SongInput& i
 
 // The song analysed for choosing moves: its features and beats, refused (naming the file) when it
 // has fewer than 8 beats to dance to. `command` prefixes the progress line.
-method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command);
+// `style`: the user's --style (C, R, T, W: the beats are tracked in that dance's tempo range; auto: none).
+method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command, const std::string& style);
 
 // The generation flags both commands take: --style, --temperature, --top-k, --seed, --include,
 // --exclude; and reading them back (the tag lists are comma-separated).

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -63,6 +64,12 @@ TempoVerdict classify_tempo(double tracked, double grid, double tol) {
   if (near(2 * grid)) return TempoVerdict::double_tempo;
   if (near(0.5 * grid)) return TempoVerdict::half_tempo;
   return TempoVerdict::other_ratio;
+}
+
+bool grid_contradicts_pulse(const std::string& style, int id) {
+  static const std::set<std::pair<std::string, int>> songs = {{"C", 1}, {"C", 4}, {"C", 7}, {"C", 8},
+                                                              {"T", 5}, {"W", 16}, {"W", 18}, {"R", 7}};
+  return songs.count({style, id}) > 0;
 }
 
 }  // namespace choreo::audio

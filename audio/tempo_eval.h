@@ -30,4 +30,9 @@ const char* verdict_name(TempoVerdict v);
 double tempo_in_span(const std::vector<double>& beats, double start_s, double end_s);
 TempoVerdict classify_tempo(double tracked_bpm, double grid_bpm, double tolerance = 0.04);
 
+// The songs whose annotated grid contradicts the music's one steady pulse (C/1, C/4, C/7, C/8,
+// T/5, W/16, W/18, R/7: the evidence is in docs/audio.md). No tracker can match both, so they do
+// not count for the metrical level.
+bool grid_contradicts_pulse(const std::string& style, int id);
+
 }  // namespace choreo::audio

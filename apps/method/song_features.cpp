@@ -7,6 +7,7 @@
 
 #include "audio/decode.h"
 #include "audio/features.h"
+#include "audio/style_tempo.h"
 #include "core/safetensors.h"
 
 namespace fs = std::filesystem;
@@ -25,13 +26,13 @@ std::string cache_key(const std::string& path) {
 
 }  // namespace
 
-SongInput analyse_song(const std::string& path, const std::string& cache_dir) {
+SongInput analyse_song(const std::string& path, const std::string& cache_dir, const std::string& style) {
   SongInput s;
   s.path = path;
   std::string cache_file;
   if (!cache_dir.empty()) {
     fs::create_directories(cache_dir);
-    const std::string key = cache_key(path);
+    const std::string key = cache_key(path) + (style.empty() ? "" : "|style " + style);
     cache_file = cache_dir + "/" + std::to_string(std::hash<std::string>{}(key)) + ".safetensors";
     if (fs::exists(cache_file)) {
       try {
@@ -53,7 +54,9 @@ SongInput analyse_song(const std::string& path, const std::string& cache_dir) {
     }
   }
   audio::Audio a = audio::load_audio(path);
-  audio::SongFeatures f = audio::extract_features(a.samples);
+  audio::FeatureOptions fo;
+  if (!style.empty()) audio::use_style_tempo(fo.dbn, style);
+  audio::SongFeatures f = audio::extract_features(a.samples, fo);
   s.music.x = f.model_input();
   s.music.frames = f.frames;
   s.music.channels = audio::kModelChannels;
@@ -66,7 +69,7 @@ SongInput analyse_song(const std::string& path, const std::string& cache_dir) {
     Tensor b = Tensor::empty({static_cast<index_t>(s.beats.size())});
     for (size_t i = 0; i < s.beats.size(); ++i) b.data()[i] = static_cast<real>(s.beats[i]);
     save_safetensors(cache_file, {{"features", x}, {"beats", b}},
-                     {{"key", cache_key(path)}, {"tempo", std::to_string(s.tempo)}, {"duration", std::to_string(s.duration)},
+                     {{"key", cache_key(path) + (style.empty() ? "" : "|style " + style)}, {"tempo", std::to_string(s.tempo)}, {"duration", std::to_string(s.duration)},
                       {"fps", "100"}});
   }
   return s;

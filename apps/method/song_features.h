@@ -17,7 +17,8 @@ struct SongInput {
   double duration = 0;        // s
 };
 
-// cache_dir empty: no cache.
-SongInput analyse_song(const std::string& path, const std::string& cache_dir = "");
+// cache_dir empty: no cache. `style` (C, R, T, W; empty: none) tracks the beats within that dance's
+// tempo range (audio/style_tempo.h), as a user who names the dance asks.
+SongInput analyse_song(const std::string& path, const std::string& cache_dir = "", const std::string& style = "");
 
 }  // namespace choreo::method
