@@ -6,8 +6,9 @@
 // - the beat phase against madmom's own beats (RNN activation + DBN, the paper's front-end): beat
 //   F, CMLt, AMLt, and madmom's level against the grid, so it is visible where the comparison of
 //   phase is fair (madmom at the experts' level too).
-// Prints a Markdown table and the totals; `--style-prior` tracks each song with its dance's tempo
-// range, as `choreo beats --style` does.
+// Prints a Markdown table and the totals. `--tracking` chooses the tempo range as the commands do:
+// `beats` (55–215 bpm, `choreo beats`), `auto` (the four dances' union, `choreo dance`), `dance`
+// (each song's own dance, `--style C|R|T|W`).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -48,7 +49,8 @@ int run_eval_tempo(const std::vector<std::string>& argv) {
       .option("--madmom", "DIR", "madmom's beats, <style>_<id>.beats (default: DATA/beats_madmom)")
       .option("--jobs", "N", "songs processed at once (default: hardware threads)")
       .option("--tolerance", "FRACTION", "relative tempo tolerance of a level match", "0.04")
-      .flag("--style-prior", "track each song within its dance's tempo range (what --style gives)")
+      .option("--tracking", "MODE", "tempo range: beats (55-215 bpm, as `choreo beats`), auto (the four dances',\n"
+                                    "as `choreo dance`), dance (each song's own, as --style C|R|T|W)", "beats")
       .option("-o", "FILE", "also write the Markdown table to FILE");
   if (!args.parse(argv)) return 0;
   const std::string dir = args.get("--data");
@@ -72,7 +74,9 @@ int run_eval_tempo(const std::vector<std::string>& argv) {
     madmom[i] = moved;
   }
   const int jobs = args.has("--jobs") ? args.get_int("--jobs", 1, 256) : default_jobs(songs.size());
-  const bool style_prior = args.has("--style-prior");
+  const std::string tracking = args.get("--tracking");
+  if (tracking != "beats" && tracking != "auto" && tracking != "dance")
+    throw choreo::cli::UsageError("--tracking must be beats, auto or dance");
   struct Row {
     double tracked = 0, madmom_bpm = 0, duration = 0, seconds = 0;
     TempoVerdict level = TempoVerdict::no_beats, madmom_level = TempoVerdict::no_beats;
@@ -93,7 +97,7 @@ int run_eval_tempo(const std::vector<std::string>& argv) {
       const Audio a = load_audio(d.music_path(dir), &info, dopt);
       if (info.truncated) r.note = "file truncated";
       FeatureOptions fo;
-      if (style_prior) use_style_tempo(fo.dbn, d.style);
+      if (tracking != "beats") use_style_tempo(fo.dbn, tracking == "auto" ? "auto" : d.style);
       const SongFeatures f = extract_features(a.samples, fo);
       r.duration = a.duration();
       r.tracked = tempo_in_span(f.beats, d.start_s, d.end_s);
@@ -151,7 +155,9 @@ int run_eval_tempo(const std::vector<std::string>& argv) {
                 "beat F against madmom where madmom is at the experts' level (%d songs): mean %.3f, min %.3f; "
                 "over all %d songs: mean %.3f, min %.3f\n"
                 "time: %.1f min of audio, %.2f s of processing per minute of audio (wall, %d jobs, incl. decoding)\n",
-                style_prior ? "each song's dance tempo range" : "no style given", level_ok, counted,
+                tracking == "dance"  ? "each song tracked in its dance's tempo range"
+                : tracking == "auto" ? "tracked in the four dances' tempo range"
+                                     : "tracked at 55-215 bpm", level_ok, counted,
                 wrong[int(TempoVerdict::double_tempo)], wrong[int(TempoVerdict::half_tempo)],
                 wrong[int(TempoVerdict::other_ratio)], wrong[int(TempoVerdict::no_beats)], madmom_ok, counted, fair,
                 fair ? f_fair / fair : 0.0, fair ? f_fair_min : 0.0, n, f_all / n, f_all_min, audio / 60,

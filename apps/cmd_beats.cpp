@@ -18,7 +18,8 @@ int run_beats(const std::vector<std::string>& argv) {
       .option("-o", "FILE", "write the beats to FILE (atomically) instead of stdout")
       .option("--min-bpm", "BPM", "slowest tempo tracked", "55")
       .option("--max-bpm", "BPM", "fastest tempo tracked", "215")
-      .option("--style", "S", "track in the tempo range of this dance: C, R, T or W (instead of --min/--max-bpm)")
+      .option("--style", "S", "track in the tempo range of this dance: C, R, T, W, or auto for any of them\n"
+                              "(instead of --min/--max-bpm)")
       .flag("--tempo", "print the tempo (bpm) on stderr too")
       .flag("--strict", "treat a truncated file as an error");
   if (!args.parse(argv)) return 0;

@@ -52,7 +52,7 @@ int run_features(const std::vector<std::string>& argv) {
       .option("-o", "DIR", "output folder (created if needed)")
       .option("--jobs", "N", "songs processed at once (default: hardware threads)")
       .flag("--strict", "treat a truncated file as an error (default: warn and analyse the decodable part)")
-      .option("--style", "S", "track the beats in the tempo range of this dance: C, R, T or W")
+      .option("--style", "S", "track the beats in the tempo range of this dance: C, R, T, W, or auto for any of them")
       .flag("--quiet", "no progress on stderr");
   if (!args.parse(argv)) return 0;
   FeatureOptions fopt;

@@ -30,7 +30,7 @@ nlohmann::json timeline_json(const std::string& song, const method::SongInput& i
 
 method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command, const std::string& style) {
   std::cerr << command << ": analysing " << song << "\n";
-  method::SongInput in = method::analyse_song(song, "", style == "auto" ? "" : style);
+  method::SongInput in = method::analyse_song(song, "", style);
   if (in.beats.size() < 8)
     throw std::runtime_error(song + ": only " + std::to_string(in.beats.size()) +
                              " beats found — too short or no rhythm to dance to");

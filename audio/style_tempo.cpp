@@ -1,6 +1,7 @@
 // See style_tempo.h.
 #include "audio/style_tempo.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace choreo::audio {
@@ -14,8 +15,18 @@ TempoRange style_tempo_range(const std::string& style) {
   throw std::invalid_argument("unknown dance style '" + style + "' (expected C, R, T or W)");
 }
 
+TempoRange danceable_tempo_range() {
+  TempoRange u = style_tempo_range("C");
+  for (const char* s : {"R", "T", "W"}) {
+    const TempoRange r = style_tempo_range(s);
+    u.min_bpm = std::min(u.min_bpm, r.min_bpm);
+    u.max_bpm = std::max(u.max_bpm, r.max_bpm);
+  }
+  return u;
+}
+
 void use_style_tempo(DbnBeatOptions& dbn, const std::string& style) {
-  const TempoRange r = style_tempo_range(style);
+  const TempoRange r = style == "auto" ? danceable_tempo_range() : style_tempo_range(style);
   dbn.min_bpm = r.min_bpm;
   dbn.max_bpm = r.max_bpm;
 }

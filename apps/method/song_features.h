@@ -17,8 +17,9 @@ struct SongInput {
   double duration = 0;        // s
 };
 
-// cache_dir empty: no cache. `style` (C, R, T, W; empty: none) tracks the beats within that dance's
-// tempo range (audio/style_tempo.h), as a user who names the dance asks.
+// cache_dir empty: no cache. `style` tracks the beats within a dance's tempo range
+// (audio/style_tempo.h): C, R, T or W as a user who names the dance asks, auto for any of the four;
+// empty: the tracker's own 55–215 bpm.
 SongInput analyse_song(const std::string& path, const std::string& cache_dir = "", const std::string& style = "");
 
 }  // namespace choreo::method

@@ -91,6 +91,12 @@ TEST_CASE("cli audio: bad files give one error line each, exit 1, and no output 
   CHECK(run_command(choreo_binary() + " features " + good, &out) == 2);  // no -o
   CHECK(run_command(choreo_binary() + " features " + good + " -o " + dir + "/x --jobs 0", &out) == 2);
   CHECK(run_command(choreo_binary() + " beats " + good + " --min-bpm 300 --max-bpm 100", &out) == 2);
+  CHECK(run_command(choreo_binary() + " beats " + good + " --style waltz", &out) == 2);
+  CHECK_THAT(out, Catch::Contains("--style: unknown dance style 'waltz'"));
+  CHECK(run_command(choreo_binary() + " beats " + good + " --style W --min-bpm 60", &out) == 2);
+  CHECK_THAT(out, Catch::Contains("give it or --min-bpm/--max-bpm, not both"));
+  CHECK(run_command(choreo_binary() + " features " + good + " -o " + dir + "/y --style Q", &out) == 2);
+  CHECK_FALSE(fs::exists(dir + "/y"));
   fs::remove_all(dir);
 }
 

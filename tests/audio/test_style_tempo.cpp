@@ -58,6 +58,38 @@ TEST_CASE("style tempo: every dance's range is narrower than an octave and holds
     CHECK(dbn.max_bpm == r.max_bpm);
   }
   CHECK_THROWS_WITH(style_tempo_range("X"), Catch::Contains("unknown dance style 'X'"));
+  // No dance named: the union of the four.
+  DbnBeatOptions any;
+  use_style_tempo(any, "auto");
+  CHECK(any.min_bpm == danceable_tempo_range().min_bpm);
+  CHECK(any.max_bpm == danceable_tempo_range().max_bpm);
+  for (const char* style : {"C", "R", "T", "W"}) {
+    CHECK(danceable_tempo_range().min_bpm <= style_tempo_range(style).min_bpm);
+    CHECK(danceable_tempo_range().max_bpm >= style_tempo_range(style).max_bpm);
+  }
+  CHECK(danceable_tempo_range().min_bpm == 60);
+  CHECK(danceable_tempo_range().max_bpm == 150);
+  DbnBeatOptions bad;
+  CHECK_THROWS(use_style_tempo(bad, "waltz"));
+}
+
+TEST_CASE("style tempo: a waltz the plain tracker doubles is tracked at the experts' level in the dances' range "
+          "(real data)", "[audio]") {
+  // W/24: 172.9 bpm at 55-215 bpm, where the experts count 87.2; no dance here is counted above 150.
+  const std::string mp3 = choreo::test::shared_path("choreonet/music/W/24.mp3");
+  const auto songs = read_grid_dances(choreo::test::shared_path("choreonet"));
+  GridDance w24;
+  for (const GridDance& d : songs)
+    if (d.style == "W" && d.id == 24) w24 = d;
+  REQUIRE(w24.bpm() > 0);
+  const Audio a = load_audio(mp3);
+  FeatureOptions plain, dances;
+  use_style_tempo(dances.dbn, "auto");
+  const double plain_bpm = tempo_in_span(extract_features(a.samples, plain).beats, w24.start_s, w24.end_s);
+  const double dance_bpm = tempo_in_span(extract_features(a.samples, dances).beats, w24.start_s, w24.end_s);
+  INFO("grid " << w24.bpm() << ", tracked " << plain_bpm << " at 55-215 bpm, " << dance_bpm << " in the dances' range");
+  CHECK(classify_tempo(plain_bpm, w24.bpm()) == TempoVerdict::double_tempo);
+  CHECK(classify_tempo(dance_bpm, w24.bpm()) == TempoVerdict::match);
 }
 
 TEST_CASE("style tempo: the experts' grid of every dataset song that counts lies in its dance's range (real data)",
