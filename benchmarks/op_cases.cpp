@@ -508,6 +508,28 @@ void loss_rows(Table& t) {
   b.tol = geodesic_tolerance();
 }
 
+// ---- kinematics -----------------------------------------------------------------------------------------
+// Trees with branches (a joint with two children) and non-unit rotations (the normalisation's rule
+// too). Offsets are differentiable as well (their gradient sums over the rows).
+void kinematics_rows(Table& t) {
+  auto offsets_input = [](Input in) { return named(std::move(in), "offsets"); };
+  const std::vector<int> tree = {-1, 0, 1, 1, 3, 0};  // joints 2 and 3 share parent 1
+  auto fk = [](std::vector<int> parents) {
+    return [parents](V x) { return forward_kinematics(x[0], x[1], x[2], parents); };
+  };
+  t.add("forward_kinematics tree", G, {named(normal({4, 6, 4}), "rotations"), named(normal({4, 3}), "root"),
+                                       offsets_input(normal({6, 3}))}, fk(tree));
+  t.add("forward_kinematics batch of chains", G,
+        {named(normal({2, 3, 5, 4}), "rotations"), named(normal({2, 3, 3}), "root"), offsets_input(normal({5, 3}, 2))},
+        fk({-1, 0, 1, 2, 3}));
+  t.add("forward_kinematics root only", G, {named(normal({3, 1, 4}), "rotations"), named(normal({3, 3}), "root"),
+                                            offsets_input(normal({1, 3}))}, fk({-1}));
+  // The 21-joint dance skeleton's shape of tree over a training batch (threads split the rows).
+  const std::vector<int> body = {-1, 0, 1, 2, 3, 2, 5, 6, 7, 2, 9, 10, 11, 0, 13, 14, 15, 0, 17, 18, 19};
+  t.add("forward_kinematics 16x192x21", D, {normal({16, 192, 21, 4}), normal({16, 192, 3}), offsets_input(normal({21, 3}))},
+        fk(body));
+}
+
 std::vector<OpCase> build_table() {
   Table t;
   elementwise_rows(t);
@@ -518,6 +540,7 @@ std::vector<OpCase> build_table() {
   pool_rows(t);
   gru_rows(t);
   loss_rows(t);
+  kinematics_rows(t);
   std::set<std::string> names;
   for (const OpCase& r : t.rows)
     if (!names.insert(r.name).second) throw std::logic_error("op_cases.cpp: two rows are named '" + r.name + "'");

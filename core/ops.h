@@ -127,4 +127,12 @@ enum class Reduction { Sum, Mean };
 // finite gradient at θ = 0 and well-conditioned near π (no acos of a trace).
 Tensor geodesic_loss(const Tensor& pred, const Tensor& target, Reduction r = Reduction::Sum);
 
+// ---- kinematics -------------------------------------------------------------------------------
+// Forward kinematics of a kinematic tree: local_rot [..., J, 4] (w, x, y, z; normalised first),
+// root_pos [..., 3], offsets [J, 3] (each joint's offset from its parent, in the parent's frame),
+// parents [J] (parents[0] = −1, parents[j] < j) -> global joint
+// positions [..., J, 3]: P_0 = root, P_j = P_p + G_p·o_j with G_j = G_p ⊗ q̂_j. Rules in ops_kinematics.cpp.
+Tensor forward_kinematics(const Tensor& local_rot, const Tensor& root_pos, const Tensor& offsets,
+                          const std::vector<int>& parents);
+
 }  // namespace choreo
