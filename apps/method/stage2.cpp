@@ -56,12 +56,14 @@ int joint_params(const Motion& m) { return 4 * (m.joints() - 1); }
 
 }  // namespace
 
-void motion_window(const Motion& m, int start, float* joint, float* root) {
+void motion_window(const Motion& m, int start, float* joint, float* root) { motion_window(m, start, kWindow, joint, root); }
+
+void motion_window(const Motion& m, int start, int frames, float* joint, float* root) {
   const int F = m.frames(), J = m.joints(), Pj = joint_params(m);
   const int f0 = clampf(start, F);
   const AngleAxisd unturn(-heading(m, f0), Vector3d::UnitZ());
   const Quaterniond unturn_q(unturn);
-  for (int t = 0; t < kWindow; ++t) {
+  for (int t = 0; t < frames; ++t) {
     const int f = clampf(start + t, F);
     float* jr = joint + static_cast<size_t>(t) * Pj;
     for (int j = 1; j < J; ++j)

@@ -29,6 +29,9 @@ struct InpaintModels {
 
 // Fills [T, P_j] and [T, 7] (row-major) from frames [start, start + T) of m (clamped at the ends).
 void motion_window(const motion::Motion& m, int start, float* joint, float* root);
+// The same for a window of `frames` frames ([frames, P_j] and [frames, 7]): the nets are
+// convolutional in time, so stage-2 evaluation runs them at other gap lengths.
+void motion_window(const motion::Motion& m, int start, int frames, float* joint, float* root);
 // Writes the gap frames [gap_start, gap_start + gap_len) of m from network outputs for the window at `start`.
 void write_gap(motion::Motion& m, int start, int gap_start, int gap_len, const float* joint, const float* root);
 
