@@ -1,0 +1,254 @@
+// `choreo eval-inpaint CAPTURE...`: stage 2 measured — linear blending beside the inpainting nets on
+// ground-truth gaps of held-out captures (joint, root and heading errors, foot skating, jerk, FID),
+// on the real transitions of stitched expert dances (skating, jerk, FID), and the beat alignment
+// of a `choreo dance` output beside a shifted-grid control (apps/method/eval_stage2.h).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/assets.h"
+#include "apps/cli.h"
+#include "apps/method/choreography.h"
+#include "apps/method/eval_stage2.h"
+#include "apps/method/stage2_weights.h"
+#include "core/io.h"
+#include "core/safetensors.h"
+#include "motion/bvh.h"
+#include "motion/solver.h"
+
+namespace fs = std::filesystem;
+using namespace choreo;
+using namespace choreo::method;
+
+namespace {
+
+motion::Motion read_capture(const std::string& path) {
+  if (!fs::exists(path)) throw std::runtime_error(path + ": no such file");
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".c3d" || ext == ".C3D") return motion::solve_c3d(path).motion;
+  if (ext == ".bvh" || ext == ".BVH") return motion::read_bvh(path);
+  throw std::runtime_error(path + ": not a .c3d or .bvh capture");
+}
+
+// The training captures of the feature extractor: every DATA/raw_c3d capture not held out.
+void load_training_captures(const std::string& dir, const std::set<std::string>& held_out, std::vector<motion::Motion>* motions,
+                            std::vector<std::string>* names) {
+  if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": no such folder (the raw captures the feature extractor trains on)");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".c3d" && !held_out.count(e.path().stem().string())) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) {
+    std::cerr << "eval-inpaint: solving " << f << "\n";
+    motions->push_back(motion::solve_c3d(f).motion);
+    names->push_back(fs::path(f).stem().string());
+  }
+  if (motions->empty()) throw std::runtime_error(dir + ": no training capture left after holding out the evaluated ones");
+}
+
+double cm_s(const motion::Pooled& p) { return p.mean() / 10.0; }
+
+nlohmann::json scores_json(const std::string& method, const MethodScores& s, bool with_truth, size_t segment_size) {
+  nlohmann::json j;
+  if (with_truth) {
+    j[method + "_joint_deg"] = s.joint_deg.mean();
+    j[method + "_root_mm"] = s.root_mm.mean();
+    j[method + "_heading_deg"] = s.heading_deg.mean();
+  }
+  j[method + "_foot_skate_cm_s"] = cm_s(s.skate_mm_s);
+  j[method + "_foot_contact_steps"] = s.skate_mm_s.count;
+  j[method + "_jerk_m_s3"] = s.jerk_m_s3.mean();
+  j[method + "_fid"] = s.fid;
+  j[method + "_fid_segments"] = s.segments.size() / segment_size;
+  return j;
+}
+
+std::string num(double v, int decimals) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+
+void print_row(const std::string& what, const std::vector<std::string>& cells) {
+  std::string line = what + std::string(what.size() < 24 ? 24 - what.size() : 1, ' ');
+  for (const auto& c : cells) line += std::string(c.size() < 12 ? 12 - c.size() : 1, ' ') + c;
+  std::cout << line << "\n";
+}
+
+int run_eval_inpaint(const std::vector<std::string>& argv) {
+  cli::Args args("eval-inpaint",
+                 "Score stage-2 transitions: linear blending beside the inpainting nets. On ground-truth\n"
+                 "gaps of the held-out CAPTUREs (.c3d or .bvh; windows every 96 frames, the middle W frames\n"
+                 "filled from 64 frames of context each side): joint, root and heading errors, foot skating,\n"
+                 "jerk and FID. On the real transitions of the expert dances stitched from the pack: skating,\n"
+                 "jerk and FID. With --dance, the beat alignment of a `choreo dance` output beside a control.");
+  args.positional("CAPTURE", "held-out captures, never used in training", true)
+      .option("--inpaint", "PREFIX", "stage-2 weights PREFIX_joint/_root.safetensors (default: the shipped ones, if any)",
+              "<assets>/models/inpaint")
+      .option("--window", "W", "gap length in frames: 16, 32, 64 or 128 (the nets were trained at 64)", "64")
+      .option("--json", "FILE", "also write the figures as JSON")
+      .option("--features", "FILE", "the FID feature extractor (a motion autoencoder); trained and written if absent",
+              "motion_features.safetensors")
+      .flag("--train-features", "train the feature extractor on DATA/raw_c3d minus the CAPTUREs, even if FILE exists")
+      .option("--feature-steps", "N", "training steps of the feature extractor (batch 128, Adam 1e-3)", "2000")
+      .option("--data", "DIR", "the ChoreoNet data folder (raw_c3d/, choreography/)", "../shared/data/choreonet")
+      .option("--pack", "DIR", "motion pack for the real transitions and the --dance control", "<assets>/pack")
+      .option("--dance", "DIR", "a `choreo dance` output folder: beat alignment against a shifted-grid control")
+      .option("--max-windows", "N", "at most N ground-truth windows per capture (0: all)", "0")
+      .option("--max-dances", "N", "real transitions of at most N expert dances (0: all; -1: none)", "0")
+      .option("--seed", "S", "seed of the feature extractor's training", "0")
+      .threads("2", "OpenMP threads (results are identical at any count)");
+  if (!args.parse(argv)) return 0;
+  GapLayout layout;
+  layout.gap = args.get_int("--window", 2, 1024);
+  if (layout.gap != 16 && layout.gap != 32 && layout.gap != 64 && layout.gap != 128)
+    throw cli::UsageError("--window must be 16, 32, 64 or 128");
+  const int max_windows = args.get_int("--max-windows", 0, 1000000);
+  const int max_dances = args.get_int("--max-dances", -1, 1000000);
+  FeatureTrainOptions fopt;
+  fopt.steps = args.get_int("--feature-steps", 1, 10000000);
+  fopt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
+  const std::string data = args.get("--data");
+
+  // Held-out captures.
+  std::vector<motion::Motion> held_out;
+  std::set<std::string> held_names;
+  for (const std::string& p : args.positionals()) {
+    held_out.push_back(read_capture(p));
+    held_names.insert(fs::path(p).stem().string());
+    if (held_out.back().frames() < layout.window())
+      std::cerr << "eval-inpaint: warning: " << p << " has " << held_out.back().frames() << " frames, fewer than one "
+                << layout.window() << "-frame window\n";
+  }
+
+  // The nets, if any; they must not have trained on a held-out capture.
+  InpaintModels nets;
+  std::string nets_note;
+  const std::string prefix = app::resolve_asset(args.get("--inpaint"));
+  if (args.has("--inpaint") || fs::exists(prefix + "_joint.safetensors")) {
+    nets = load_inpaint_models(prefix);
+    const auto meta = load_safetensors(prefix + "_joint.safetensors").metadata;
+    const auto it = meta.find("val_capture");
+    for (const std::string& h : held_names) {
+      if (it == meta.end())
+        std::cerr << "eval-inpaint: warning: " << prefix << "_joint.safetensors does not say which capture it held out\n";
+      else if (it->second != h)
+        throw std::runtime_error(prefix + "_joint.safetensors: trained with capture " + it->second +
+                                 " held out, so it has trained on " + h + ": not a held-out score");
+    }
+    nets_note = layout.gap == kGap ? "trained at this gap"
+                                   : "trained at a 64-frame gap, run here on " + std::to_string(layout.window()) +
+                                         "-frame windows (the nets are convolutional in time)";
+  } else {
+    nets_note = "no inpainting weights: none are shipped and --inpaint was not given";
+  }
+
+  // The feature extractor.
+  const std::string feat_path = args.get("--features");
+  MotionFeatures feat;
+  if (args.has("--train-features") || !fs::exists(feat_path)) {
+    std::vector<motion::Motion> train;
+    std::vector<std::string> names;
+    load_training_captures(data + "/raw_c3d", held_names, &train, &names);
+    feat = train_motion_features(train, names, fopt);
+    save_motion_features(feat, feat_path);
+    std::cerr << "eval-inpaint: wrote the feature extractor " << feat_path << " (" << feat.steps << " steps on "
+              << names.size() << " captures, reconstruction mse " << feat.final_loss << ")\n";
+  } else {
+    feat = load_motion_features(feat_path);
+  }
+  for (const std::string& h : held_names)
+    if (std::find(feat.trained_on.begin(), feat.trained_on.end(), h) != feat.trained_on.end())
+      throw std::runtime_error(feat_path + ": trained on capture " + h + ", which is being evaluated; retrain with --train-features");
+
+  std::vector<float> ref_segments;
+  for (const motion::Motion& m : held_out)
+    for (int s = 0; s + kSegmentFrames <= m.frames(); s += kSegmentHop) segment_features(feat, m, s, &ref_segments);
+  if (ref_segments.empty()) throw std::runtime_error("the held-out captures have no 16-frame segment");
+  const GaussianStats reference = gaussian_stats(feat.encode(ref_segments), feat.net->options.code);
+  const size_t D = feat.mean.size();
+  const motion::ContactOptions contact;
+
+  std::cerr << "eval-inpaint: ground-truth gaps of " << layout.gap << " frames\n";
+  const GapEvaluation gaps = evaluate_gaps(held_out, layout, &nets, feat, reference, contact, max_windows);
+
+  nlohmann::json out;
+  out["protocol"] = {{"captures", args.positionals()},
+                     {"window", layout.gap},
+                     {"window_frames", layout.window()},
+                     {"context_frames", layout.context},
+                     {"hop_frames", layout.hop},
+                     {"segment_frames", kSegmentFrames},
+                     {"segment_hop_frames", kSegmentHop},
+                     {"contact_height_mm", contact.height_mm},
+                     {"contact_speed_mm_s", contact.speed_mm_s},
+                     {"reference_segments", reference.count},
+                     {"features", feat_path},
+                     {"features_trained_on", feat.trained_on},
+                     {"features_steps", feat.steps},
+                     {"features_train_mse", feat.final_loss},
+                     {"features_heldout_mse", feat.reconstruction_error(ref_segments)},
+                     {"inpaint_weights", nets.loaded() ? prefix : ""},
+                     {"inpaint_note", nets_note}};
+  nlohmann::json g = {{"windows", gaps.windows}};
+  g.update(scores_json("linear", gaps.linear, true, D));
+  if (gaps.has_nets) g.update(scores_json("inpaint", gaps.inpaint, true, D));
+  g.update(scores_json("truth", gaps.truth, false, D));
+  out["ground_truth_gaps"] = g;
+
+  auto cell = [](bool have, double v, int d) { return have ? num(v, d) : std::string("-"); };
+  std::cout << "ground-truth gaps: " << gaps.windows << " windows of " << layout.window() << " frames, gap " << layout.gap
+            << " (every " << layout.hop << " frames of " << args.positionals().size() << " held-out capture(s))\n";
+  print_row("", {"linear", "inpaint", "truth"});
+  const bool n = gaps.has_nets;
+  print_row("joint geodesic (deg)", {num(gaps.linear.joint_deg.mean(), 3), cell(n, gaps.inpaint.joint_deg.mean(), 3), "0"});
+  print_row("root position (mm)", {num(gaps.linear.root_mm.mean(), 1), cell(n, gaps.inpaint.root_mm.mean(), 1), "0"});
+  print_row("root heading (deg)", {num(gaps.linear.heading_deg.mean(), 2), cell(n, gaps.inpaint.heading_deg.mean(), 2), "0"});
+  print_row("foot skating (cm/s)", {num(cm_s(gaps.linear.skate_mm_s), 2), cell(n, cm_s(gaps.inpaint.skate_mm_s), 2), num(cm_s(gaps.truth.skate_mm_s), 2)});
+  print_row("jerk (m/s^3)", {num(gaps.linear.jerk_m_s3.mean(), 1), cell(n, gaps.inpaint.jerk_m_s3.mean(), 1), num(gaps.truth.jerk_m_s3.mean(), 1)});
+  print_row("FID", {num(gaps.linear.fid, 2), cell(n, gaps.inpaint.fid, 2), num(gaps.truth.fid, 2)});
+
+  if (max_dances >= 0) {
+    const motion::MotionPack pack = motion::MotionPack::load(app::resolve_asset(args.get("--pack")));
+    const std::vector<ExpertDance> dances = load_expert_dances(data);
+    std::cerr << "eval-inpaint: real transitions of the expert dances\n";
+    const TransitionEvaluation rt = evaluate_real_transitions(pack, dances, layout, &nets, feat, contact, max_dances);
+    nlohmann::json r = {{"dances", rt.dances}, {"transitions", rt.transitions}, {"skipped_short", rt.skipped_short},
+                        {"reference_segments", rt.reference_segments}};
+    r.update(scores_json("linear", rt.linear, false, D));
+    if (rt.has_nets) r.update(scores_json("inpaint", rt.inpaint, false, D));
+    out["real_transitions"] = r;
+    std::cout << "real transitions: " << rt.transitions << " between different CAUs in " << rt.dances
+              << " expert dances stitched from the pack (" << rt.skipped_short << " too short for the window)\n";
+    print_row("", {"linear", "inpaint"});
+    print_row("foot skating (cm/s)", {num(cm_s(rt.linear.skate_mm_s), 2), cell(rt.has_nets, cm_s(rt.inpaint.skate_mm_s), 2)});
+    print_row("jerk (m/s^3)", {num(rt.linear.jerk_m_s3.mean(), 1), cell(rt.has_nets, rt.inpaint.jerk_m_s3.mean(), 1)});
+    print_row("FID", {num(rt.linear.fid, 2), cell(rt.has_nets, rt.inpaint.fid, 2)});
+  }
+  if (args.has("--dance")) {
+    const motion::MotionPack pack = motion::MotionPack::load(app::resolve_asset(args.get("--pack")));
+    const BeatAlignment ba = dance_beat_alignment(args.get("--dance"), pack, &nets);
+    out["beat_alignment"] = {{"dance", args.get("--dance")},
+                             {"transition", ba.transition},
+                             {"dance_bas", ba.score},
+                             {"shifted_grid_bas", ba.shifted_score},
+                             {"shift_s", ba.shift_s},
+                             {"kinematic_beats", ba.kinematic_beats},
+                             {"shifted_kinematic_beats", ba.shifted_kinematic_beats},
+                             {"music_beats", ba.music_beats}};
+    std::cout << "beat alignment (AIST++, sigma 0.05 s) of " << args.get("--dance") << ": " << num(ba.score, 3)
+              << " (" << ba.kinematic_beats << " kinematic beats, " << ba.music_beats << " music beats); the same units on a grid shifted by "
+              << num(ba.shift_s, 3) << " s: " << num(ba.shifted_score, 3) << "\n";
+  }
+  if (!nets.loaded()) std::cout << "inpaint: " << nets_note << "\n";
+  else if (layout.gap != kGap) std::cout << "inpaint: " << nets_note << "\n";
+  if (args.has("--json")) write_file_atomic(args.get("--json"), out.dump(1) + "\n");
+  return 0;
+}
+
+}  // namespace
+
+CHOREO_COMMAND("eval-inpaint", "score stage-2 transitions: linear blending beside the inpainting nets", run_eval_inpaint);
