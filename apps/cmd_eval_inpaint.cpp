@@ -208,6 +208,8 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   print_row("root position (mm)", {num(gaps.linear.root_mm.mean(), 1), cell(n, gaps.inpaint.root_mm.mean(), 1), "0"});
   print_row("root heading (deg)", {num(gaps.linear.heading_deg.mean(), 2), cell(n, gaps.inpaint.heading_deg.mean(), 2), "0"});
   print_row("foot skating (cm/s)", {num(cm_s(gaps.linear.skate_mm_s), 2), cell(n, cm_s(gaps.inpaint.skate_mm_s), 2), num(cm_s(gaps.truth.skate_mm_s), 2)});
+  auto steps = [](const motion::Pooled& p) { return std::to_string(p.count); };
+  print_row("  foot contact steps", {steps(gaps.linear.skate_mm_s), n ? steps(gaps.inpaint.skate_mm_s) : "-", steps(gaps.truth.skate_mm_s)});
   print_row("jerk (m/s^3)", {num(gaps.linear.jerk_m_s3.mean(), 1), cell(n, gaps.inpaint.jerk_m_s3.mean(), 1), num(gaps.truth.jerk_m_s3.mean(), 1)});
   print_row("FID", {num(gaps.linear.fid, 2), cell(n, gaps.inpaint.fid, 2), num(gaps.truth.fid, 2)});
 
@@ -225,6 +227,7 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
               << " expert dances stitched from the pack (" << rt.skipped_short << " too short for the window)\n";
     print_row("", {"linear", "inpaint"});
     print_row("foot skating (cm/s)", {num(cm_s(rt.linear.skate_mm_s), 2), cell(rt.has_nets, cm_s(rt.inpaint.skate_mm_s), 2)});
+    print_row("  foot contact steps", {steps(rt.linear.skate_mm_s), rt.has_nets ? steps(rt.inpaint.skate_mm_s) : "-"});
     print_row("jerk (m/s^3)", {num(rt.linear.jerk_m_s3.mean(), 1), cell(rt.has_nets, rt.inpaint.jerk_m_s3.mean(), 1)});
     print_row("FID", {num(rt.linear.fid, 2), cell(rt.has_nets, rt.inpaint.fid, 2)});
   }
@@ -235,13 +238,14 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
                              {"transition", ba.transition},
                              {"dance_bas", ba.score},
                              {"shifted_grid_bas", ba.shifted_score},
+                             {"chance_bas", ba.chance_score},
                              {"shift_s", ba.shift_s},
                              {"kinematic_beats", ba.kinematic_beats},
                              {"shifted_kinematic_beats", ba.shifted_kinematic_beats},
                              {"music_beats", ba.music_beats}};
     std::cout << "beat alignment (AIST++, sigma 0.05 s) of " << args.get("--dance") << ": " << num(ba.score, 3)
               << " (" << ba.kinematic_beats << " kinematic beats, " << ba.music_beats << " music beats); the same units on a grid shifted by "
-              << num(ba.shift_s, 3) << " s: " << num(ba.shifted_score, 3) << "\n";
+              << num(ba.shift_s, 3) << " s: " << num(ba.shifted_score, 3) << "; beats at random: " << num(ba.chance_score, 3) << "\n";
   }
   if (!nets.loaded()) std::cout << "inpaint: " << nets_note << "\n";
   else if (layout.gap != kGap) std::cout << "inpaint: " << nets_note << "\n";

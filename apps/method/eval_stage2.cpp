@@ -488,6 +488,18 @@ BeatAlignment dance_beat_alignment(const std::string& dir, const motion::MotionP
   const std::vector<double> kin = kinematic_beat_times(danced, from, to);
   r.kinematic_beats = static_cast<int>(kin.size());
   r.score = motion::beat_alignment_score(kin, beats);
+  // Chance: the score's integrand averaged over the span at 1 ms steps.
+  constexpr double kSigma = 0.05;
+  double sum = 0;
+  long n = 0;
+  size_t nb = 0;
+  for (double t = from; t <= to; t += 0.001, ++n) {
+    while (nb + 1 < beats.size() && beats[nb + 1] <= t) ++nb;
+    double d = std::abs(t - beats[nb]);
+    if (nb + 1 < beats.size()) d = std::min(d, beats[nb + 1] - t);
+    sum += std::exp(-d * d / (2 * kSigma * kSigma));
+  }
+  r.chance_score = n ? sum / static_cast<double>(n) : 0.0;
 
   std::vector<double> shifted = beats;
   for (double& b : shifted) b += r.shift_s;

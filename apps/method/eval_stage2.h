@@ -136,9 +136,10 @@ TransitionEvaluation evaluate_real_transitions(const motion::MotionPack& pack, c
 // The beat alignment of a `choreo dance` output folder (timeline.json, beats.txt, dance.bvh): the
 // AIST++ score of the dance's kinematic beats against the music's beats over the danced span,
 // beside the same units stitched onto the beat grid shifted by half a beat (a dance that does not
-// follow the music scores the same on both).
+// follow the music scores the same on both), and the score that beats placed at random would get.
 struct BeatAlignment {
   double score = 0, shifted_score = 0, shift_s = 0;
+  double chance_score = 0;  // the expected score of a kinematic beat placed uniformly at random in the span
   int kinematic_beats = 0, shifted_kinematic_beats = 0, music_beats = 0;
   std::string transition;  // as the timeline says
 };

@@ -20,11 +20,17 @@
 //   load_captures, train_inpaint, evaluate_inpaint, inpaint_transitions  stage2.h
 //   save_inpaint_models, load_inpaint_models                             stage2_weights.h
 //
+// Stage 2 — measured against linear blending
+//   evaluate_gaps (ground-truth gaps of held-out captures),              eval_stage2.h
+//   evaluate_real_transitions, dance_beat_alignment,
+//   train_motion_features (the FID feature extractor), inpaint_gaps
+//
 // Long work reports on stderr through Progress (progress.h).
 #pragma once
 
 #include "apps/method/choreography.h"
 #include "apps/method/corpus.h"
+#include "apps/method/eval_stage2.h"
 #include "apps/method/perform.h"
 #include "apps/method/progress.h"
 #include "apps/method/song_features.h"

@@ -88,6 +88,8 @@ TEST_CASE("eval-inpaint: both methods on held-out capture 19, every figure, dete
   CHECK(b["dance_bas"].get<double>() <= 1);
   CHECK(b["shifted_grid_bas"].get<double>() >= 0);
   CHECK(b["shift_s"].get<double>() > 0.1);  // half a beat
+  CHECK(b["chance_bas"].get<double>() > 0.05);  // sigma 0.05 s against beats about 0.5 s apart
+  CHECK(b["chance_bas"].get<double>() < 0.6);
   CHECK(b["music_beats"].get<int>() > 8);
 
   // At another window the nets run on W + 128 frames and say so.

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "core/rng.h"
 #include "core/stats.h"
 

@@ -67,7 +67,7 @@ TEST_CASE("eval-inpaint layout: W + 128 frame windows every 96 frames, the gap i
   CHECK(gap_window_starts(100, GapLayout{}).empty());  // shorter than one window
 }
 
-TEST_CASE("eval-inpaint features: invariant to where the dancer stands and faces; training is deterministic and loads back", "[method]") {
+TEST_CASE("eval-inpaint features: invariant to where the dancer stands and faces, deterministic training, loaded back", "[method]") {
   const std::vector<motion::Motion> train = {test::procedural_dance(300), test::procedural_dance(200, 80)};
   const MotionFeatures a = tiny_features(train);
   const MotionFeatures b = tiny_features(train);
