@@ -164,6 +164,10 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
     if (std::find(feat.trained_on.begin(), feat.trained_on.end(), h) != feat.trained_on.end())
       throw std::runtime_error(feat_path + ": trained on capture " + h + ", which is being evaluated; retrain with --train-features");
 
+  for (size_t i = 0; i < held_out.size(); ++i)
+    if (held_out[i].skeleton.names != feat.joint_names)
+      throw std::runtime_error(args.positionals()[i] + ": its " + std::to_string(held_out[i].joints()) +
+                               " joints are not the solver's skeleton that the feature extractor and the nets use");
   std::vector<float> ref_segments;
   for (const motion::Motion& m : held_out)
     for (int s = 0; s + kSegmentFrames <= m.frames(); s += kSegmentHop) segment_features(feat, m, s, &ref_segments);
@@ -174,6 +178,8 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
 
   std::cerr << "eval-inpaint: ground-truth gaps of " << layout.gap << " frames\n";
   const GapEvaluation gaps = evaluate_gaps(held_out, layout, &nets, feat, reference, contact, max_windows);
+  if (gaps.windows == 0)
+    throw std::runtime_error("no " + std::to_string(layout.window()) + "-frame window fits in the captures: nothing to score");
 
   nlohmann::json out;
   out["protocol"] = {{"captures", args.positionals()},

@@ -292,6 +292,11 @@ void inpaint_gaps(InpaintModels& nets, const GapLayout& g, const std::vector<Gap
   for (index_t n = 0; n < N; ++n) {
     const GapJob& j = jobs[static_cast<size_t>(n)];
     write_gap(*j.motion, j.window_start, j.window_start + g.gap_start(), g.gap, out_j.data() + n * T * Pj, out_r.data() + n * T * 7);
+    for (int f = j.window_start + g.gap_start(); f < j.window_start + g.gap_start() + g.gap; ++f) {
+      bool ok = j.motion->root_pos[static_cast<size_t>(f)].allFinite();
+      for (int q = 0; q < j.motion->joints() && ok; ++q) ok = j.motion->q(f, q).coeffs().allFinite();
+      if (!ok) throw std::runtime_error("the inpainting nets produced a non-finite value (damaged weights?)");
+    }
   }
 }
 
