@@ -57,8 +57,11 @@ nlohmann::json scores_json(const std::string& method, const MethodScores& s, boo
     j[method + "_joint_deg"] = s.joint_deg.mean();
     j[method + "_root_mm"] = s.root_mm.mean();
     j[method + "_heading_deg"] = s.heading_deg.mean();
+    j[method + "_foot_skate_cm_s"] = cm_s(s.skate_on_truth_mm_s);  // where the truth's feet were planted
+    j[method + "_foot_skate_own_contact_cm_s"] = cm_s(s.skate_mm_s);
+  } else {
+    j[method + "_foot_skate_cm_s"] = cm_s(s.skate_mm_s);
   }
-  j[method + "_foot_skate_cm_s"] = cm_s(s.skate_mm_s);
   j[method + "_foot_contact_steps"] = s.skate_mm_s.count;
   j[method + "_jerk_m_s3"] = s.jerk_m_s3.mean();
   j[method + "_fid"] = s.fid;
@@ -99,6 +102,8 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
       .option("--dance", "DIR", "a `choreo dance` output folder: beat alignment against a shifted-grid control")
       .option("--max-windows", "N", "at most N ground-truth windows per capture (0: all)", "0")
       .option("--max-dances", "N", "real transitions of at most N expert dances (0: all; -1: none)", "0")
+      .option("--contact-height", "MM", "a foot is in contact within this height of its floor level...", "40")
+      .option("--contact-speed", "MM_S", "...and slower than this horizontally (docs/method.md §6)", "500")
       .option("--seed", "S", "seed of the feature extractor's training", "0")
       .threads("2", "OpenMP threads (results are identical at any count)");
   if (!args.parse(argv)) return 0;
@@ -112,6 +117,9 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   fopt.steps = args.get_int("--feature-steps", 1, 10000000);
   fopt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
   const std::string data = args.get("--data");
+  motion::ContactOptions contact;
+  contact.height_mm = args.get_double("--contact-height", 1, 1000);
+  contact.speed_mm_s = args.get_double("--contact-speed", 1, 100000);
 
   // Held-out captures.
   std::vector<motion::Motion> held_out;
@@ -174,7 +182,6 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   if (ref_segments.empty()) throw std::runtime_error("the held-out captures have no 16-frame segment");
   const GaussianStats reference = gaussian_stats(feat.encode(ref_segments), feat.net->options.code);
   const size_t D = feat.mean.size();
-  const motion::ContactOptions contact;
 
   std::cerr << "eval-inpaint: ground-truth gaps of " << layout.gap << " frames\n";
   const GapEvaluation gaps = evaluate_gaps(held_out, layout, &nets, feat, reference, contact, max_windows);
@@ -213,9 +220,11 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   print_row("joint geodesic (deg)", {num(gaps.linear.joint_deg.mean(), 3), cell(n, gaps.inpaint.joint_deg.mean(), 3), "0"});
   print_row("root position (mm)", {num(gaps.linear.root_mm.mean(), 1), cell(n, gaps.inpaint.root_mm.mean(), 1), "0"});
   print_row("root heading (deg)", {num(gaps.linear.heading_deg.mean(), 2), cell(n, gaps.inpaint.heading_deg.mean(), 2), "0"});
-  print_row("foot skating (cm/s)", {num(cm_s(gaps.linear.skate_mm_s), 2), cell(n, cm_s(gaps.inpaint.skate_mm_s), 2), num(cm_s(gaps.truth.skate_mm_s), 2)});
   auto steps = [](const motion::Pooled& p) { return std::to_string(p.count); };
-  print_row("  foot contact steps", {steps(gaps.linear.skate_mm_s), n ? steps(gaps.inpaint.skate_mm_s) : "-", steps(gaps.truth.skate_mm_s)});
+  print_row("foot skating (cm/s)", {num(cm_s(gaps.linear.skate_on_truth_mm_s), 2), cell(n, cm_s(gaps.inpaint.skate_on_truth_mm_s), 2),
+                                    num(cm_s(gaps.truth.skate_mm_s), 2)});
+  print_row("  on own contacts", {num(cm_s(gaps.linear.skate_mm_s), 2), cell(n, cm_s(gaps.inpaint.skate_mm_s), 2), num(cm_s(gaps.truth.skate_mm_s), 2)});
+  print_row("  own contact steps", {steps(gaps.linear.skate_mm_s), n ? steps(gaps.inpaint.skate_mm_s) : "-", steps(gaps.truth.skate_mm_s)});
   print_row("jerk (m/s^3)", {num(gaps.linear.jerk_m_s3.mean(), 1), cell(n, gaps.inpaint.jerk_m_s3.mean(), 1), num(gaps.truth.jerk_m_s3.mean(), 1)});
   print_row("FID", {num(gaps.linear.fid, 2), cell(n, gaps.inpaint.fid, 2), num(gaps.truth.fid, 2)});
 
@@ -233,7 +242,7 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
               << " expert dances stitched from the pack (" << rt.skipped_short << " too short for the window)\n";
     print_row("", {"linear", "inpaint"});
     print_row("foot skating (cm/s)", {num(cm_s(rt.linear.skate_mm_s), 2), cell(rt.has_nets, cm_s(rt.inpaint.skate_mm_s), 2)});
-    print_row("  foot contact steps", {steps(rt.linear.skate_mm_s), rt.has_nets ? steps(rt.inpaint.skate_mm_s) : "-"});
+    print_row("  own contact steps", {steps(rt.linear.skate_mm_s), rt.has_nets ? steps(rt.inpaint.skate_mm_s) : "-"});
     print_row("jerk (m/s^3)", {num(rt.linear.jerk_m_s3.mean(), 1), cell(rt.has_nets, rt.inpaint.jerk_m_s3.mean(), 1)});
     print_row("FID", {num(rt.linear.fid, 2), cell(rt.has_nets, rt.inpaint.fid, 2)});
   }

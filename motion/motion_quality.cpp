@@ -50,23 +50,33 @@ std::vector<double> floor_levels(const Motion& m, const ContactOptions& opt) {
 }
 
 Pooled foot_skating(const Motion& m, int first, int last, const std::vector<double>& floor_mm, const ContactOptions& opt) {
+  return foot_skating(m, m, first, last, floor_mm, opt);
+}
+
+Pooled foot_skating(const Motion& m, const Motion& contact_from, int first, int last, const std::vector<double>& floor_mm,
+                    const ContactOptions& opt) {
   const std::vector<int> js = contact_joints(m, opt);
   if (floor_mm.size() != js.size()) throw std::invalid_argument("foot_skating: one floor level per contact joint is needed");
+  if (contact_from.frames() != m.frames() || contact_from.joints() != m.joints())
+    throw std::invalid_argument("foot_skating: the contact motion differs in frames or joints");
   first = std::max(0, first), last = std::min(m.frames() - 1, last);
   Pooled r;
   if (last <= first) return r;
   const auto P = positions(m, first, last);
+  const auto C = &contact_from == &m ? P : positions(contact_from, first, last);
   const size_t J = static_cast<size_t>(m.joints());
+  auto horizontal_speed = [&](const std::vector<Eigen::Vector3d>& X, int f, size_t j) {
+    const Eigen::Vector3d& a = X[static_cast<size_t>(f) * J + j];
+    const Eigen::Vector3d& b = X[static_cast<size_t>(f + 1) * J + j];
+    return std::hypot(b.x() - a.x(), b.y() - a.y()) * m.fps;
+  };
   for (size_t k = 0; k < js.size(); ++k) {
     const size_t j = static_cast<size_t>(js[k]);
     const double top = floor_mm[k] + opt.height_mm;
     for (int f = 0; f < last - first; ++f) {
-      const Eigen::Vector3d& a = P[static_cast<size_t>(f) * J + j];
-      const Eigen::Vector3d& b = P[static_cast<size_t>(f + 1) * J + j];
-      if (a.z() > top || b.z() > top) continue;
-      const double speed = std::hypot(b.x() - a.x(), b.y() - a.y()) * m.fps;
-      if (speed > opt.speed_mm_s) continue;
-      r.sum += speed;
+      if (C[static_cast<size_t>(f) * J + j].z() > top || C[static_cast<size_t>(f + 1) * J + j].z() > top) continue;
+      if (horizontal_speed(C, f, j) > opt.speed_mm_s) continue;
+      r.sum += horizontal_speed(P, f, j);
       r.count++;
     }
   }

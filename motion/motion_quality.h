@@ -37,6 +37,11 @@ std::vector<double> floor_levels(const Motion& m, const ContactOptions& opt = {}
 // Skating over the steps f -> f+1 with first <= f and f + 1 <= last (frames of m): the summed
 // horizontal speed (mm/s) of every contact joint over its contact steps, and their count.
 Pooled foot_skating(const Motion& m, int first, int last, const std::vector<double>& floor_mm, const ContactOptions& opt = {});
+// The same with the contacts taken from `contact_from` (same skeleton and frames), e.g. the
+// ground truth: m's feet are scored wherever the truth's were planted, at whatever speed m moves
+// them there, so a method cannot leave the count by sliding faster than the contact limit.
+Pooled foot_skating(const Motion& m, const Motion& contact_from, int first, int last, const std::vector<double>& floor_mm,
+                    const ContactOptions& opt = {});
 
 // Jerk: |p[f+3] - 3 p[f+2] + 3 p[f+1] - p[f]| * fps^3 of every joint's global position, in m/s^3,
 // for each stencil [f, f+3] inside [first, last]; summed over joints and stencils, with the count.

@@ -306,7 +306,8 @@ void inpaint_gaps(InpaintModels& nets, const GapLayout& g, const std::vector<Gap
 namespace {
 
 // Adds the gap [gs, gs + W) of `x` to `s`: errors against `truth` if given, skating (steps touching
-// the gap), jerk (stencils touching the gap) and the FID segments.
+// the gap; on the truth's contacts too if given), jerk (stencils touching the gap) and the FID
+// segments.
 void score_gap(const Motion& x, const Motion* truth, int gs, int W, const std::vector<double>& floors,
                const motion::ContactOptions& contact, const MotionFeatures& feat, MethodScores* s) {
   if (truth) {
@@ -320,6 +321,7 @@ void score_gap(const Motion& x, const Motion* truth, int gs, int W, const std::v
       s->heading_deg.sum += motion::heading_error_deg(truth->q(f, 0), x.q(f, 0));
       s->heading_deg.count++;
     }
+    s->skate_on_truth_mm_s.add(motion::foot_skating(x, *truth, gs - 1, gs + W, floors, contact));
   }
   s->skate_mm_s.add(motion::foot_skating(x, gs - 1, gs + W, floors, contact));
   s->jerk_m_s3.add(motion::jerk(x, gs - 3, gs + W + 2));

@@ -98,9 +98,10 @@ struct GapJob {
 void inpaint_gaps(InpaintModels& nets, const GapLayout& g, const std::vector<GapJob>& jobs);
 
 // One method's scores pooled over gaps (means of the pooled sums). Joint, root and heading errors
-// exist only where there is a truth.
+// and the skating on the truth's contacts exist only where there is a truth; `skate_mm_s` takes the
+// contacts from the method's own motion.
 struct MethodScores {
-  motion::Pooled joint_deg, root_mm, heading_deg, skate_mm_s, jerk_m_s3;
+  motion::Pooled joint_deg, root_mm, heading_deg, skate_mm_s, skate_on_truth_mm_s, jerk_m_s3;
   std::vector<float> segments;  // [N·L·C] FID segments
   double fid = 0;
 };

@@ -63,8 +63,9 @@ TEST_CASE("eval-inpaint: both methods on held-out capture 19, every figure, dete
     CHECK(g[k + "_joint_deg"].get<double>() < 40);
     CHECK(g[k + "_root_mm"].get<double>() > 1);
     CHECK(g[k + "_heading_deg"].get<double>() >= 0);
-    CHECK(g[k + "_foot_skate_cm_s"].get<double>() > 0);
-    CHECK(g[k + "_foot_skate_cm_s"].get<double>() < 50);  // below the contact speed limit
+    CHECK(g[k + "_foot_skate_cm_s"].get<double>() > 0);  // on the truth's contacts, at any speed
+    CHECK(g[k + "_foot_skate_own_contact_cm_s"].get<double>() > 0);
+    CHECK(g[k + "_foot_skate_own_contact_cm_s"].get<double>() <= 50);  // own contacts: below the 500 mm/s limit
     CHECK(g[k + "_jerk_m_s3"].get<double>() > 0);
     CHECK(g[k + "_fid"].get<double>() >= 0);
     CHECK(std::isfinite(g[k + "_fid"].get<double>()));
@@ -74,6 +75,7 @@ TEST_CASE("eval-inpaint: both methods on held-out capture 19, every figure, dete
   CHECK(g["inpaint_root_mm"].get<double>() == Approx(g["linear_root_mm"].get<double>()).epsilon(1e-3));
   CHECK(g["truth_fid"].get<double>() >= 0);
   CHECK(g.contains("truth_foot_skate_cm_s"));
+  CHECK(g["truth_foot_contact_steps"].get<int>() > 0);
   CHECK(!g.contains("truth_joint_deg"));
 
   const auto& t = r["real_transitions"];

@@ -155,6 +155,8 @@ TEST_CASE("eval-inpaint: nets that output zero score exactly as linear blending,
     CHECK(ev.inpaint.root_mm.mean() == Approx(ev.linear.root_mm.mean()).epsilon(1e-3).margin(0.05));
     CHECK(ev.inpaint.heading_deg.mean() == Approx(ev.linear.heading_deg.mean()).epsilon(1e-3).margin(1e-3));
     CHECK(ev.inpaint.jerk_m_s3.mean() == Approx(ev.linear.jerk_m_s3.mean()).epsilon(1e-2));
+    CHECK(ev.inpaint.skate_on_truth_mm_s.count == ev.linear.skate_on_truth_mm_s.count);  // the truth's contacts
+    CHECK(ev.inpaint.skate_on_truth_mm_s.mean() == Approx(ev.linear.skate_on_truth_mm_s.mean()).epsilon(1e-2).margin(0.1));
     CHECK(ev.inpaint.fid == Approx(ev.linear.fid).epsilon(1e-2).margin(1e-3));
     CHECK(ev.truth.segments.size() == ev.linear.segments.size());
     CHECK(ev.linear.fid >= 0);

@@ -46,6 +46,13 @@ TEST_CASE("motion quality: feet gliding on the floor skate at the glide speed") 
   CHECK(s2.count == 4 * (4 * 19));  // four grounded stretches of 20 frames, 19 steps each
   CHECK(s2.mean() == Approx(400));
   CHECK_THROWS(foot_skating(hop, 0, 159, {0.0}));  // one floor per joint
+
+  // Contacts from another motion (the truth): where it stood still, the sweep's 640 mm/s counts.
+  const Pooled s3 = foot_skating(sweep, still, 0, 99, floors);
+  CHECK(s3.count == 4 * 99);
+  CHECK(s3.mean() == Approx(640));
+  CHECK(foot_skating(still, sweep, 0, 99, floors).count == 0);  // the sweep never plants a foot
+  CHECK_THROWS(foot_skating(sweep, hop, 0, 99, floors));       // frames differ
 }
 
 TEST_CASE("motion quality: jerk of a cubic path is 6c, of a straight line zero") {
