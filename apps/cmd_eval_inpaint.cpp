@@ -258,6 +258,20 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
                              {"kinematic_beats", ba.kinematic_beats},
                              {"shifted_kinematic_beats", ba.shifted_kinematic_beats},
                              {"music_beats", ba.music_beats}};
+    const TransitionEvaluation dt = evaluate_dance_transitions(args.get("--dance"), pack, layout, &nets, feat, contact);
+    nlohmann::json d = {{"transitions", dt.transitions}, {"skipped_short", dt.skipped_short},
+                        {"reference_segments", dt.reference_segments}};
+    d.update(scores_json("linear", dt.linear, false, D));
+    if (dt.has_nets) d.update(scores_json("inpaint", dt.inpaint, false, D));
+    out["dance_transitions"] = d;
+    std::cout << "transitions of " << args.get("--dance") << ": " << dt.transitions << " between different CAUs ("
+              << dt.skipped_short << " too short for the window)\n";
+    auto steps = [](const motion::Pooled& p) { return std::to_string(p.count); };
+    print_row("", {"linear", "inpaint"});
+    print_row("foot skating (cm/s)", {num(cm_s(dt.linear.skate_mm_s), 2), cell(dt.has_nets, cm_s(dt.inpaint.skate_mm_s), 2)});
+    print_row("  own contact steps", {steps(dt.linear.skate_mm_s), dt.has_nets ? steps(dt.inpaint.skate_mm_s) : "-"});
+    print_row("jerk (m/s^3)", {num(dt.linear.jerk_m_s3.mean(), 1), cell(dt.has_nets, dt.inpaint.jerk_m_s3.mean(), 1)});
+    print_row("FID", {num(dt.linear.fid, 2), cell(dt.has_nets, dt.inpaint.fid, 2)});
     std::cout << "beat alignment (AIST++, sigma 0.05 s) of " << args.get("--dance") << ": " << num(ba.score, 3)
               << " (" << ba.kinematic_beats << " kinematic beats, " << ba.music_beats << " music beats); the same units on a grid shifted by "
               << num(ba.shift_s, 3) << " s: " << num(ba.shifted_score, 3) << "; beats at random: " << num(ba.chance_score, 3) << "\n";

@@ -374,6 +374,59 @@ GapEvaluation evaluate_gaps(const std::vector<Motion>& held_out, const GapLayout
   return ev;
 }
 
+namespace {
+
+// Scores the transitions of one stitched dance into `ev` (the gaps between two different CAUs with
+// full context; `at_w` null: linear only) and adds its gap-free segments from `first_frame` on to
+// the FID reference.
+void add_stitched_dance(const motion::StitchedDance& dance, const std::vector<std::string>& tags, int first_frame,
+                        const GapLayout& g, InpaintModels* at_w, const MotionFeatures& feat,
+                        const motion::ContactOptions& contact, TransitionEvaluation* ev, std::vector<float>* clip_segments) {
+  const int W = g.gap;
+  const Motion& lin = dance.motion;
+  std::vector<int> gaps;
+  for (const motion::TransitionWindow& tw : dance.transitions) {
+    if (tags[static_cast<size_t>(tw.left_clip)] == tags[static_cast<size_t>(tw.right_clip)]) continue;
+    if (tw.gap_len != W || tw.gap_start - g.context < 0 || tw.gap_start - g.context + g.window() > lin.frames()) {
+      ev->skipped_short++;
+      continue;
+    }
+    gaps.push_back(tw.gap_start);
+  }
+  if (gaps.empty()) return;
+  ev->dances++;
+  Motion inp;
+  if (at_w) {
+    inp = lin;
+    std::vector<GapJob> jobs;
+    for (int gs : gaps) jobs.push_back({&inp, gs - g.context});
+    inpaint_gaps(*at_w, g, jobs);
+  }
+  const std::vector<double> floors = motion::floor_levels(lin, contact);
+  for (int gs : gaps) {
+    score_gap(lin, nullptr, gs, W, floors, contact, feat, &ev->linear);
+    if (at_w) score_gap(inp, nullptr, gs, W, floors, contact, feat, &ev->inpaint);
+  }
+  ev->transitions += static_cast<int>(gaps.size());
+  // The reference: segments clear of every gap (the skipped ones too) after the first held pose.
+  for (int s = first_frame; s + kSegmentFrames <= lin.frames(); s += kSegmentHop) {
+    bool clear = true;
+    for (const motion::TransitionWindow& tw : dance.transitions)
+      clear = clear && (s + kSegmentFrames <= tw.gap_start || s >= tw.gap_start + tw.gap_len);
+    if (clear) segment_features(feat, lin, s, clip_segments);
+  }
+}
+
+void finish_transitions(TransitionEvaluation* ev, const std::vector<float>& clip_segments, const MotionFeatures& feat) {
+  if (clip_segments.empty()) return;
+  ev->reference_segments = static_cast<long>(clip_segments.size() / feat.mean.size());
+  const GaussianStats reference = gaussian_stats(feat.encode(clip_segments), feat.net->options.code);
+  finish_fid(&ev->linear, feat, reference);
+  if (ev->has_nets) finish_fid(&ev->inpaint, feat, reference);
+}
+
+}  // namespace
+
 TransitionEvaluation evaluate_real_transitions(const motion::MotionPack& pack, const std::vector<ExpertDance>& dances,
                                                const GapLayout& g, InpaintModels* nets, const MotionFeatures& feat,
                                                const motion::ContactOptions& contact, int max_dances) {
@@ -382,7 +435,6 @@ TransitionEvaluation evaluate_real_transitions(const motion::MotionPack& pack, c
   ev.has_nets = nets && nets->loaded();
   InpaintModels at_w;
   if (ev.has_nets) at_w = nets_at_window(*nets, g.window());
-  const int W = g.gap;
   std::vector<float> clip_segments;
   for (const ExpertDance& d : dances) {
     if (max_dances > 0 && ev.dances >= max_dances) break;
@@ -394,48 +446,13 @@ TransitionEvaluation evaluate_real_transitions(const motion::MotionPack& pack, c
     std::vector<double> beats;
     for (int k = 0; k < need; ++k) beats.push_back(1.0 + k * d.beat_period_s());
     motion::StitchOptions so;
-    so.gap = W;
+    so.gap = g.gap;
     so.context = g.context;
     const motion::StitchedDance dance = motion::stitch_dance(pack, tags, beats, so);
-    const Motion& lin = dance.motion;
-    std::vector<int> gaps;
-    for (const motion::TransitionWindow& tw : dance.transitions) {
-      if (tags[static_cast<size_t>(tw.left_clip)] == tags[static_cast<size_t>(tw.right_clip)]) continue;
-      if (tw.gap_len != W || tw.gap_start - g.context < 0 || tw.gap_start - g.context + g.window() > lin.frames()) {
-        ev.skipped_short++;
-        continue;
-      }
-      gaps.push_back(tw.gap_start);
-    }
-    if (gaps.empty()) continue;
-    ev.dances++;
-    Motion inp;
-    if (ev.has_nets) {
-      inp = lin;
-      std::vector<GapJob> jobs;
-      for (int gs : gaps) jobs.push_back({&inp, gs - g.context});
-      inpaint_gaps(at_w, g, jobs);
-    }
-    const std::vector<double> floors = motion::floor_levels(lin, contact);
-    for (int gs : gaps) {
-      score_gap(lin, nullptr, gs, W, floors, contact, feat, &ev.linear);
-      if (ev.has_nets) score_gap(inp, nullptr, gs, W, floors, contact, feat, &ev.inpaint);
-    }
-    ev.transitions += static_cast<int>(gaps.size());
-    // The reference: segments clear of every gap (also the skipped ones and the first held pose).
-    const int first = static_cast<int>(std::lround(beats.front() * lin.fps));
-    for (int s = first; s + kSegmentFrames <= lin.frames(); s += kSegmentHop) {
-      bool clear = true;
-      for (const motion::TransitionWindow& tw : dance.transitions)
-        clear = clear && (s + kSegmentFrames <= tw.gap_start || s >= tw.gap_start + tw.gap_len);
-      if (clear) segment_features(feat, lin, s, &clip_segments);
-    }
+    add_stitched_dance(dance, tags, static_cast<int>(std::lround(beats.front() * dance.motion.fps)), g,
+                       ev.has_nets ? &at_w : nullptr, feat, contact, &ev, &clip_segments);
   }
-  if (clip_segments.empty()) return ev;
-  ev.reference_segments = static_cast<long>(clip_segments.size() / feat.mean.size());
-  const GaussianStats reference = gaussian_stats(feat.encode(clip_segments), feat.net->options.code);
-  finish_fid(&ev.linear, feat, reference);
-  if (ev.has_nets) finish_fid(&ev.inpaint, feat, reference);
+  finish_transitions(&ev, clip_segments, feat);
   return ev;
 }
 
@@ -455,9 +472,19 @@ std::vector<double> kinematic_beat_times(const Motion& m, double from, double to
 
 }  // namespace
 
-BeatAlignment dance_beat_alignment(const std::string& dir, const motion::MotionPack& pack, InpaintModels* nets) {
-  const std::string tl_path = dir + "/timeline.json", beats_path = dir + "/beats.txt", bvh_path = dir + "/dance.bvh";
-  for (const std::string& p : {tl_path, beats_path, bvh_path})
+namespace {
+
+// A `choreo dance` output folder's choreography: its units (timeline.json) and the song's beats
+// (beats.txt), checked against each other.
+struct DanceFolder {
+  std::vector<GeneratedUnit> units;
+  std::vector<double> beats;
+  std::string transition;
+};
+
+DanceFolder read_dance_folder(const std::string& dir) {
+  const std::string tl_path = dir + "/timeline.json", beats_path = dir + "/beats.txt";
+  for (const std::string& p : {tl_path, beats_path})
     if (!fs::exists(p)) throw std::runtime_error(p + ": no such file (not a `choreo dance` output folder?)");
   nlohmann::json tl;
   try {
@@ -465,25 +492,67 @@ BeatAlignment dance_beat_alignment(const std::string& dir, const motion::MotionP
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(tl_path + ": not valid JSON (" + e.what() + ")");
   }
-  const std::vector<double> beats = audio::read_times(beats_path);
-  std::vector<GeneratedUnit> units;
-  BeatAlignment r;
+  DanceFolder d;
+  d.beats = audio::read_times(beats_path);
   try {
     for (const auto& u : tl.at("units")) {
       GeneratedUnit g;
       g.tag = u.at("tag").get<std::string>();
       g.first_beat = u.at("first_beat").get<int>();
       g.beats = u.at("beats").get<int>();
-      units.push_back(g);
+      d.units.push_back(g);
     }
-    r.transition = tl.value("transition", std::string("linear"));
+    d.transition = tl.value("transition", std::string("linear"));
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(tl_path + ": not a dance timeline (" + e.what() + ")");
   }
-  if (units.empty()) throw std::runtime_error(tl_path + ": no units");
+  if (d.units.empty()) throw std::runtime_error(tl_path + ": no units");
+  int expect = d.units.front().first_beat;
+  for (const GeneratedUnit& u : d.units) {
+    if (u.first_beat != expect || u.beats < 1)
+      throw std::runtime_error(tl_path + ": unit " + u.tag + " does not start where the previous one ends");
+    expect += u.beats;
+  }
+  if (d.units.front().first_beat < 0 || expect >= static_cast<int>(d.beats.size()))
+    throw std::runtime_error(tl_path + ": its units run past the " + std::to_string(d.beats.size()) + " beats of " + beats_path);
+  return d;
+}
+
+}  // namespace
+
+TransitionEvaluation evaluate_dance_transitions(const std::string& dir, const motion::MotionPack& pack, const GapLayout& g,
+                                                InpaintModels* nets, const MotionFeatures& feat,
+                                                const motion::ContactOptions& contact) {
+  check_layout(g);
+  const DanceFolder d = read_dance_folder(dir);
+  TransitionEvaluation ev;
+  ev.has_nets = nets && nets->loaded();
+  InpaintModels at_w;
+  if (ev.has_nets) at_w = nets_at_window(*nets, g.window());
+  std::vector<std::string> tags;
+  for (const GeneratedUnit& u : d.units) tags.push_back(u.tag);
+  const int first = d.units.front().first_beat, last = d.units.back().first_beat + d.units.back().beats;
+  const std::vector<double> beat_times(d.beats.begin() + first, d.beats.begin() + last + 1);
+  motion::StitchOptions so;
+  so.gap = g.gap;
+  so.context = g.context;
+  const motion::StitchedDance dance = motion::stitch_dance(pack, tags, beat_times, so);
+  std::vector<float> clip_segments;
+  add_stitched_dance(dance, tags, static_cast<int>(std::lround(beat_times.front() * dance.motion.fps)), g,
+                     ev.has_nets ? &at_w : nullptr, feat, contact, &ev, &clip_segments);
+  finish_transitions(&ev, clip_segments, feat);
+  return ev;
+}
+
+BeatAlignment dance_beat_alignment(const std::string& dir, const motion::MotionPack& pack, InpaintModels* nets) {
+  const DanceFolder d = read_dance_folder(dir);
+  const std::vector<double>& beats = d.beats;
+  const std::vector<GeneratedUnit>& units = d.units;
+  const std::string bvh_path = dir + "/dance.bvh";
+  if (!fs::exists(bvh_path)) throw std::runtime_error(bvh_path + ": no such file (not a `choreo dance` output folder?)");
+  BeatAlignment r;
+  r.transition = d.transition;
   const int b0 = units.front().first_beat, b1 = units.back().first_beat + units.back().beats;
-  if (b0 < 0 || b1 >= static_cast<int>(beats.size()) || b1 <= b0)
-    throw std::runtime_error(tl_path + ": its units run past the " + std::to_string(beats.size()) + " beats of " + beats_path);
   const double from = beats[static_cast<size_t>(b0)], to = beats[static_cast<size_t>(b1)];
   std::vector<double> music(beats.begin() + b0, beats.begin() + b1 + 1), intervals;
   for (size_t i = 1; i < music.size(); ++i) intervals.push_back(music[i] - music[i - 1]);

@@ -134,6 +134,13 @@ TransitionEvaluation evaluate_real_transitions(const motion::MotionPack& pack, c
                                                const GapLayout& g, InpaintModels* nets, const MotionFeatures& feat,
                                                const motion::ContactOptions& contact, int max_dances = 0);
 
+// The transitions of a `choreo dance` output folder (its units from timeline.json on its song's
+// beats from beats.txt, stitched from `pack` with a W-frame gap), scored as above; the reference
+// is the same dance's gap-free motion.
+TransitionEvaluation evaluate_dance_transitions(const std::string& dance_dir, const motion::MotionPack& pack,
+                                                const GapLayout& g, InpaintModels* nets, const MotionFeatures& feat,
+                                                const motion::ContactOptions& contact);
+
 // The beat alignment of a `choreo dance` output folder (timeline.json, beats.txt, dance.bvh): the
 // AIST++ score of the dance's kinematic beats against the music's beats over the danced span,
 // beside the same units stitched onto the beat grid shifted by half a beat (a dance that does not

@@ -85,6 +85,11 @@ TEST_CASE("eval-inpaint: both methods on held-out capture 19, every figure, dete
   for (const char* key : {"linear_fid", "inpaint_fid", "linear_foot_skate_cm_s", "inpaint_jerk_m_s3"}) CHECK(t.contains(key));
   CHECK(!t.contains("linear_joint_deg"));  // no truth there
 
+  const auto& dt = r["dance_transitions"];  // the dance's own transitions, both methods
+  CHECK(dt["transitions"].get<int>() >= 1);
+  CHECK(dt["inpaint_fid"].get<double>() == Approx(dt["linear_fid"].get<double>()).epsilon(1e-2).margin(1e-2));
+  CHECK(dt["linear_jerk_m_s3"].get<double>() > 0);
+
   const auto& b = r["beat_alignment"];
   CHECK(b["dance_bas"].get<double>() > 0);
   CHECK(b["dance_bas"].get<double>() <= 1);
