@@ -138,15 +138,20 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   const std::string prefix = app::resolve_asset(args.get("--inpaint"));
   if (args.has("--inpaint") || fs::exists(prefix + "_joint.safetensors")) {
     nets = load_inpaint_models(prefix);
+    // train-inpaint trains on every DATA/raw_c3d capture but the one it records as held out.
     const auto meta = load_safetensors(prefix + "_joint.safetensors").metadata;
     const auto it = meta.find("val_capture");
-    for (const std::string& h : held_names) {
-      if (it == meta.end())
-        std::cerr << "eval-inpaint: warning: " << prefix << "_joint.safetensors does not say which capture it held out\n";
-      else if (it->second != h)
-        throw std::runtime_error(prefix + "_joint.safetensors: trained with capture " + it->second +
-                                 " held out, so it has trained on " + h + ": not a held-out score");
-    }
+    std::set<std::string> trained_captures;
+    if (fs::is_directory(data + "/raw_c3d"))
+      for (const auto& e : fs::directory_iterator(data + "/raw_c3d"))
+        if (e.path().extension() == ".c3d") trained_captures.insert(e.path().stem().string());
+    if (it == meta.end())
+      std::cerr << "eval-inpaint: warning: " << prefix << "_joint.safetensors does not say which capture it held out\n";
+    else
+      for (const std::string& h : held_names)
+        if (it->second != h && trained_captures.count(h))
+          throw std::runtime_error(prefix + "_joint.safetensors: trained with capture " + it->second +
+                                   " held out, so it has trained on " + h + ": not a held-out score");
     nets_note = layout.gap == kGap ? "trained at this gap"
                                    : "trained at a 64-frame gap, run here on " + std::to_string(layout.window()) +
                                          "-frame windows (the nets are convolutional in time)";
