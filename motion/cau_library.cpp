@@ -3,13 +3,14 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "core/io.h"
+#include "core/json_fields.h"
 #include "motion/kinematic_beats.h"
 #include "motion/motion_pack.h"
 #include "motion/solver.h"
@@ -24,61 +25,78 @@ std::vector<std::string> split_csv(const std::string& line) {
   std::string cur;
   for (char c : line) {
     if (c == ',') { out.push_back(cur); cur.clear(); }
-    else if (c != '\r') cur += c;
+    else cur += c;
   }
   out.push_back(cur);
   return out;
 }
 
-double parse_number(const std::string& s, const std::string& path, int line, const char* what) {
+// The file's lines, each without its LF or CRLF ending.
+std::vector<std::string> csv_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  size_t at = 0;
+  while (at < text.size()) {
+    size_t nl = text.find('\n', at);
+    if (nl == std::string::npos) nl = text.size();
+    std::string line = text.substr(at, nl - at);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(std::move(line));
+    at = nl + 1;
+  }
+  return lines;
+}
+
+double parse_number(const std::string& s, const std::string& where, const char* what) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
-    throw std::runtime_error(path + ": line " + std::to_string(line) + ": " + what + " '" + s + "' is not a number");
+  if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos || end != s.c_str() + s.size() || !std::isfinite(v))
+    throw std::runtime_error(where + what + " '" + s + "' is not a number");
   return v;
 }
 
 }  // namespace
 
 std::vector<CauRow> read_movement_intervals(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
-  const auto head = split_csv(line);
+  const std::vector<std::string> lines = csv_lines(choreo::read_file(path));
+  if (lines.empty()) throw std::runtime_error(path + ": empty file");
+  const auto head = split_csv(lines[0]);
   auto col = [&](const char* name) {
     for (size_t i = 0; i < head.size(); ++i)
-      if (head[i] == name) return static_cast<int>(i);
+      if (head[i] == name) return i;
     throw std::runtime_error(path + ": line 1: missing column '" + std::string(name) + "'");
   };
-  const int c_file = col("c3d_file"), c_tag = col("movement_tag"), c_start = col("start_frame"), c_end = col("end_frame"), c_beats = col("beats");
+  const size_t c_file = col("c3d_file"), c_tag = col("movement_tag"), c_start = col("start_frame"), c_end = col("end_frame"), c_beats = col("beats");
   std::vector<CauRow> rows;
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line == "\r") continue;
-    const auto f = split_csv(line);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const int n = static_cast<int>(i) + 1;
+    if (lines[i].empty()) continue;
+    const std::string where = path + ": line " + std::to_string(n) + ": ";
+    const auto f = split_csv(lines[i]);
     if (f.size() != head.size())
-      throw std::runtime_error(path + ": line " + std::to_string(n) + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(head.size()));
+      throw std::runtime_error(where + std::to_string(f.size()) + " fields, the header has " + std::to_string(head.size()));
     CauRow r;
     r.line = n;
-    r.capture = f[static_cast<size_t>(c_file)];
-    r.tag = f[static_cast<size_t>(c_tag)];
-    if (r.capture.empty() || r.tag.empty()) throw std::runtime_error(path + ": line " + std::to_string(n) + ": empty c3d_file or movement_tag");
+    r.capture = f[c_file];
+    r.tag = f[c_tag];
+    if (r.capture.empty() || r.tag.empty()) throw std::runtime_error(where + "empty c3d_file or movement_tag");
     try {  // the pack turns both into file names: refuse what it could not store
       check_cau_tag(r.tag);
       check_pack_name(r.capture, "c3d_file");
     } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(path + ": line " + std::to_string(n) + ": " + e.what());
+      throw std::runtime_error(where + e.what());
     }
-    r.start_frame = parse_number(f[static_cast<size_t>(c_start)], path, n, "start_frame");
-    r.end_frame = parse_number(f[static_cast<size_t>(c_end)], path, n, "end_frame");
-    if (r.start_frame < 0 || r.end_frame <= r.start_frame + 1)
-      throw std::runtime_error(path + ": line " + std::to_string(n) + ": frame range " + f[static_cast<size_t>(c_start)] + ".." + f[static_cast<size_t>(c_end)] + " is empty or negative");
-    const std::string& b = f[static_cast<size_t>(c_beats)];
+    r.start_frame = parse_number(f[c_start], where, "start_frame");
+    r.end_frame = parse_number(f[c_end], where, "end_frame");
+    const std::string range = "frame range " + f[c_start] + ".." + f[c_end];
+    if (r.start_frame < 0 || r.end_frame <= r.start_frame + 1) throw std::runtime_error(where + range + " is empty or negative");
+    if (r.end_frame > kMaxCaptureFrame) throw std::runtime_error(where + range + " ends beyond the first hour of a capture (frame 288000 at 80 fps)");
+    if (r.end_frame - r.start_frame > kMaxCauClipFrames) throw std::runtime_error(where + range + " is longer than 60 s at 80 fps (4800 frames): not one dance move");
+    const std::string& b = f[c_beats];
     if (!b.empty()) {
-      const double v = parse_number(b, path, n, "beats");
-      if (v < 1 || v > 256 || v != std::floor(v)) throw std::runtime_error(path + ": line " + std::to_string(n) + ": beats '" + b + "' is not a positive integer");
+      char* end = nullptr;
+      const double v = b.find_first_not_of("0123456789.eE+-") == std::string::npos ? std::strtod(b.c_str(), &end) : 0;
+      if (end != b.c_str() + b.size() || !(v >= 1 && v <= kMaxCauBeats) || v != std::floor(v))
+        throw std::runtime_error(where + "beats '" + b + "' is not a whole number of beats in 1.." + std::to_string(kMaxCauBeats));
       r.beats = static_cast<int>(v);
     }
     rows.push_back(r);
@@ -92,18 +110,28 @@ std::vector<std::string> read_choreography_tags(const std::string& dir) {
   if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": not a folder (choreography JSON expected)");
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() != ".json") continue;
-    std::ifstream in(e.path());
+    const std::string path = e.path().string();
     nlohmann::json j;
     try {
-      in >> j;
-      for (const auto& d : j)
-        for (const auto& t : d.at("movements")) tags.insert(t.get<std::string>());
-      for (const auto& t : tags)
-        if (t != "START" && t != "HOLD") check_cau_tag(t);
-    } catch (const std::invalid_argument& ex) {
-      throw std::runtime_error(e.path().string() + ": " + ex.what());
-    } catch (const std::exception& ex) {
-      throw std::runtime_error(e.path().string() + ": malformed choreography JSON (" + ex.what() + ")");
+      j = nlohmann::json::parse(choreo::read_file(path));
+    } catch (const nlohmann::json::exception& ex) {
+      throw std::runtime_error(path + ": not valid JSON (" + json_error_words(ex) + ")");
+    }
+    if (!j.is_array()) throw std::runtime_error(path + ": expected an array of dances");
+    for (size_t i = 0; i < j.size(); ++i) {
+      try {
+        const nlohmann::json& moves = json_field(j[i], "movements");
+        if (!moves.is_array()) throw std::invalid_argument("movements is not an array of CAU tags");
+        for (size_t k = 0; k < moves.size(); ++k) {
+          const std::string t = json_string_value(moves[k], "movements[" + std::to_string(k) + "]");
+          if (t != "START" && t != "HOLD") check_cau_tag(t);
+          tags.insert(t);
+        }
+      } catch (const std::invalid_argument& ex) {
+        const nlohmann::json& d = j[i];
+        const bool named = d.is_object() && d.contains("name") && d["name"].is_string() && !d["name"].get<std::string>().empty();
+        throw std::runtime_error(path + ": " + (named ? d["name"].get<std::string>() : "dance " + std::to_string(i + 1)) + "/" + ex.what());
+      }
     }
   }
   tags.erase("START");

@@ -1,13 +1,15 @@
 // Readers for the expert choreographies and the CAU list (see choreography.h).
 #include "apps/method/choreography.h"
 
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "core/io.h"
+#include "core/json_fields.h"
+#include "motion/cau_library.h"
+#include "motion/motion_pack.h"
 
 namespace choreo::method {
 
@@ -41,6 +43,67 @@ double ExpertDance::beat_period_s() const {
   return n > 0 ? (end_frame - start_frame) / 25.0 / n : 0.0;
 }
 
+// Plausibility bounds of a choreography, from the ChoreoNet data (57 dances): start_pos 0..720 and
+// end_pos 1036..6325 music frames at 25 fps (dances of 41 s to 4.2 min), 16..119 units of 2..32
+// beats, an annotated beat grid of 0.21..0.89 s. Far outside is a typo or corruption, not a dance:
+// frames within the first hour of the song, units of 1..kMaxCauBeats beats, a grid of 0.1..2 s
+// (600..30 bpm), dance ids 0..99999 (they name music/<type>/<id>.mp3).
+constexpr long long kMusicFps = 25, kMaxMusicFrame = 3600 * kMusicFps, kMaxDanceId = 99999;
+constexpr double kMinBeatPeriod = 0.1, kMaxBeatPeriod = 2.0;
+
+namespace {
+
+// One dance of `type`.json, every field checked; throws std::invalid_argument("<field> ...").
+ExpertDance read_dance(const nlohmann::json& d, const std::string& type) {
+  ExpertDance e;
+  e.name = json_string(d, "name");
+  if (e.name.empty()) throw std::invalid_argument("name is empty");
+  e.type = json_string(d, "dance_type");
+  if (e.type != type) throw std::invalid_argument("dance_type is '" + e.type + "' in " + type + ".json");
+  e.id = static_cast<int>(json_int(d, "dance_id", 0, kMaxDanceId));
+  e.start_frame = static_cast<int>(json_int(d, "start_pos", 0, kMaxMusicFrame - 1));
+  e.end_frame = static_cast<int>(json_int(d, "end_pos", 0, kMaxMusicFrame));
+  if (e.end_frame <= e.start_frame)
+    throw std::invalid_argument("end_pos " + std::to_string(e.end_frame) + " is not after start_pos " + std::to_string(e.start_frame));
+  const nlohmann::json& moves = json_field(d, "movements");
+  const nlohmann::json& durations = json_field(d, "durations");
+  if (!moves.is_array()) throw std::invalid_argument("movements is not an array of CAU tags");
+  if (!durations.is_array()) throw std::invalid_argument("durations is not an array of beat counts");
+  if (moves.empty()) throw std::invalid_argument("movements is empty (a dance needs at least one unit)");
+  if (moves.size() != durations.size())
+    throw std::invalid_argument("movements has " + std::to_string(moves.size()) + " units but durations " + std::to_string(durations.size()));
+  for (size_t k = 0; k < moves.size(); ++k) {
+    const std::string at = "[" + std::to_string(k) + "]";
+    std::string tag = json_string_value(moves[k], "movements" + at);
+    if (tag != "START" && tag != "HOLD") {
+      try {
+        motion::check_cau_tag(tag);
+      } catch (const std::invalid_argument& ex) {
+        throw std::invalid_argument("movements" + at + ": " + ex.what());
+      }
+    }
+    e.movements.push_back(std::move(tag));
+    e.beats.push_back(static_cast<int>(json_int_value(durations[k], "durations" + at, 1, motion::kMaxCauBeats)));
+  }
+  const double period = e.beat_period_s();
+  if (!(period >= kMinBeatPeriod && period <= kMaxBeatPeriod)) {
+    std::ostringstream os;
+    os << "start_pos.." << "end_pos (" << (e.end_frame - e.start_frame) / double(kMusicFps) << " s) over " << e.total_beats()
+       << " beats is " << period << " s a beat, outside " << kMinBeatPeriod << ".." << kMaxBeatPeriod << " s (600..30 bpm)";
+    throw std::invalid_argument(os.str());
+  }
+  return e;
+}
+
+// How a dance is named in messages: its name if it has a usable one, else its position.
+std::string dance_label(const nlohmann::json& d, size_t i) {
+  if (d.is_object() && d.contains("name") && d["name"].is_string() && !d["name"].get<std::string>().empty())
+    return d["name"].get<std::string>();
+  return "dance " + std::to_string(i + 1);
+}
+
+}  // namespace
+
 std::vector<ExpertDance> load_expert_dances(const std::string& dir) {
   std::vector<ExpertDance> out;
   for (const char* type : {"C", "R", "T", "W"}) {
@@ -49,73 +112,29 @@ std::vector<ExpertDance> load_expert_dances(const std::string& dir) {
     try {
       j = nlohmann::json::parse(read_file(path));
     } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path + ": not valid JSON (" + e.what() + ")");
+      throw std::runtime_error(path + ": not valid JSON (" + json_error_words(e) + ")");
     }
     if (!j.is_array()) throw std::runtime_error(path + ": expected an array of dances");
-    for (const auto& d : j) {
+    for (size_t i = 0; i < j.size(); ++i) {
       try {
-        ExpertDance e;
-        e.name = d.at("name").get<std::string>();
-        e.type = d.at("dance_type").get<std::string>();
-        e.id = d.at("dance_id").get<int>();
-        e.start_frame = d.at("start_pos").get<int>();
-        e.end_frame = d.at("end_pos").get<int>();
-        e.movements = d.at("movements").get<std::vector<std::string>>();
-        e.beats = d.at("durations").get<std::vector<int>>();
-        if (e.movements.size() != e.beats.size())
-          throw std::runtime_error("movements and durations differ in length");
-        if (e.end_frame <= e.start_frame) throw std::runtime_error("end_pos is not after start_pos");
-        for (int b : e.beats)
-          if (b <= 0 || b > 64) throw std::runtime_error("a duration of " + std::to_string(b) + " beats");
-        out.push_back(std::move(e));
-      } catch (const std::exception& ex) {
-        throw std::runtime_error(path + ": dance " + d.value("name", std::string("?")) + ": " + ex.what());
+        out.push_back(read_dance(j[i], type));
+      } catch (const std::invalid_argument& ex) {
+        throw std::runtime_error(path + ": " + dance_label(j[i], i) + "/" + ex.what());
       }
     }
   }
+  if (out.empty()) throw std::runtime_error(dir + "/choreography: the four files hold no dance");
   return out;
 }
 
 std::vector<std::string> load_cau_tags(const std::string& dir, std::map<std::string, int>* beats) {
-  const std::string path = dir + "/movement_interval.csv";
-  std::istringstream in(read_file(path));
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
-  // header: c3d_file,movement_tag,fake_start_frame,fake_end_frame,start_frame,end_frame,beats
-  std::vector<std::string> header;
-  {
-    std::stringstream hs(line);
-    std::string h;
-    while (std::getline(hs, h, ',')) header.push_back(h);
-  }
-  int tag_col = -1, beats_col = -1;
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == "movement_tag") tag_col = static_cast<int>(i);
-    if (header[i] == "beats" || header[i] == "beats\r") beats_col = static_cast<int>(i);
-  }
-  if (tag_col < 0 || beats_col < 0) throw std::runtime_error(path + ": header lacks movement_tag or beats");
+  // The clip library's reader: one parsing rule and one set of bounds for the file.
   std::vector<std::string> tags;
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
-    std::vector<std::string> cols;
-    std::stringstream ls(line);
-    std::string c;
-    while (std::getline(ls, c, ',')) cols.push_back(c);
-    if (static_cast<int>(cols.size()) <= std::max(tag_col, beats_col))
-      throw std::runtime_error(path + ": row " + std::to_string(row) + " has too few columns");
-    const std::string& tag = cols[static_cast<size_t>(tag_col)];
-    tags.push_back(tag);
-    std::string& b = cols[static_cast<size_t>(beats_col)];
-    while (!b.empty() && (b.back() == '\r' || b.back() == ' ')) b.pop_back();
-    if (beats && !b.empty()) {  // the dataset has a duplicate T-0-0 row with no beat count
-      try {
-        (*beats)[tag] = std::stoi(b);
-      } catch (const std::exception&) {
-        throw std::runtime_error(path + ": row " + std::to_string(row) + ": beats is not a number");
-      }
-    }
+  for (const motion::CauRow& r : motion::read_movement_intervals(dir + "/movement_interval.csv")) {
+    tags.push_back(r.tag);
+    // The first row with a beat count wins, as in the library (the dataset has a duplicate T-0-0
+    // row with none).
+    if (beats && r.beats > 0) beats->emplace(r.tag, r.beats);
   }
   return tags;
 }

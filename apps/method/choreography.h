@@ -35,9 +35,13 @@ struct ExpertDance {
   double beat_period_s() const;  // of the (uniform) annotated grid
 };
 
-// Reads choreography/{C,R,T,W}.json under `data_dir` (the choreonet folder). Throws naming the file.
+// Reads choreography/{C,R,T,W}.json under `data_dir` (the choreonet folder). Every field is checked
+// against plausibility bounds taken from the dataset (choreography.cpp); throws
+// "<file>: <dance name>/<field> ..." on the first that fails, and when no file holds a dance.
 std::vector<ExpertDance> load_expert_dances(const std::string& choreonet_dir);
-// CAU tags in movement_interval.csv order (duplicates dropped), and each CAU's beat count.
+// CAU tags in movement_interval.csv order (duplicates kept; Vocabulary drops them), and each CAU's
+// beat count (the first row with one). Read by motion::read_movement_intervals, the clip library's
+// reader, so both accept and refuse the same files.
 std::vector<std::string> load_cau_tags(const std::string& choreonet_dir, std::map<std::string, int>* beats = nullptr);
 
 }  // namespace choreo::method
