@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "apps/cli.h"
+#include "core/io.h"
 #include "nn/cau_predictor.h"
 #include "nn/checkpoint.h"
 #include "nn/inpaint_net.h"
@@ -67,6 +68,7 @@ int run_model_info(const std::vector<std::string>& argv) {
 
   if (args.has("--checkpoint")) {
     const std::string path = args.get("--checkpoint");
+    require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
     CheckpointInfo info = read_checkpoint_info(path);
     std::unique_ptr<Module> m;
     if (info.model_type == "CAUPredictor") m = std::make_unique<CAUPredictor>(CAUPredictorOptions::from_json(info.config_json), gen);

@@ -12,6 +12,7 @@
 #include <sndfile.h>
 
 #include "audio/resample.h"
+#include "core/io.h"
 
 namespace choreo::audio {
 namespace {
@@ -121,6 +122,7 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
   std::error_code ec;
   if (!fs::exists(path, ec)) fail(path, "no such file");
   if (fs::is_directory(path, ec)) fail(path, "is a directory, not an audio file");
+  require_regular_file(path);  // a FIFO or a device would block sf_open
   const auto bytes = fs::file_size(path, ec);
   if (ec) fail(path, "cannot read file size (" + ec.message() + ")");
   if (bytes == 0) fail(path, "empty file (0 bytes)");

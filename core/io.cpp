@@ -6,6 +6,7 @@
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace choreo {
@@ -39,7 +40,23 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
   f.commit();
 }
 
+void require_regular_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT || errno == ENOTDIR) throw std::runtime_error(path + ": no such file");
+    throw std::runtime_error(path + ": cannot read (" + std::strerror(errno) + ")");
+  }
+  if (S_ISREG(st.st_mode)) return;
+  const char* kind = S_ISDIR(st.st_mode)    ? "is a folder, not a file"
+                     : S_ISFIFO(st.st_mode) ? "is a FIFO (named pipe), not a regular file"
+                     : S_ISSOCK(st.st_mode) ? "is a socket, not a regular file"
+                     : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "is a device, not a regular file"
+                                                                  : "is not a regular file";
+  throw std::runtime_error(path + ": " + kind);
+}
+
 std::string read_file(const std::string& path) {
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot read (" + std::strerror(errno) + ")");
   std::ostringstream ss;

@@ -24,9 +24,16 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// Inputs must be regular files (or symlinks to one): a folder would be read as garbage or an
+// absurd size, and opening a FIFO, a terminal or a device blocks or never ends. Checked with
+// stat() before anything opens the path. Throws "<path>: no such file", "<path>: is a folder, not
+// a file" or "<path>: is a FIFO (named pipe), not a regular file" (or a device, a socket).
+void require_regular_file(const std::string& path);
+
 // One-shot helpers.
 void write_file_atomic(const std::string& path, const std::string& bytes);
-std::string read_file(const std::string& path);  // whole file; throws "<path>: cannot read: <reason>"
+// The whole file, after require_regular_file; throws "<path>: cannot read (<reason>)".
+std::string read_file(const std::string& path);
 
 // FNV-1a, 64-bit: a cheap checksum that any flipped bit or zeroed block of a file changes (not a
 // defence against tampering). `h` chains several buffers; hex64 formats it as 16 hex digits.

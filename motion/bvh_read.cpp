@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/io.h"
 #include "motion/quat.h"
 
 namespace choreo::motion {
@@ -184,6 +185,7 @@ Motion parse_bvh(const std::string& text, const std::string& name, const BvhOpti
 }
 
 Motion read_bvh(const std::string& path, const BvhOptions& opt) {
+  choreo::require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open file");
   std::stringstream ss;

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/io.h"
+
 namespace choreo::motion {
 namespace {
 
@@ -289,6 +291,7 @@ C3dFile parse_c3d(const std::uint8_t* bytes, size_t size, const std::string& nam
 }
 
 C3dFile read_c3d(const std::string& path) {
+  choreo::require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open file");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -6,6 +6,7 @@
 
 #include "core/rng.h"
 #include "apps/method/weights_check.h"
+#include "core/io.h"
 #include "core/safetensors.h"
 
 namespace choreo::method {
@@ -43,6 +44,7 @@ void save_stage1_model(const std::string& path, const nn::CAUPredictor& model, c
 }
 
 Stage1Model load_stage1_model(const std::string& path) {
+  require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
   SafetensorsFile f = load_safetensors(path);
   for (const char* key : {"options", "vocabulary", "unit_beats"})
     if (!f.metadata.count(key))

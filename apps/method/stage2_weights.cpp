@@ -5,6 +5,7 @@
 
 #include "core/rng.h"
 #include "apps/method/weights_check.h"
+#include "core/io.h"
 #include "core/safetensors.h"
 
 namespace choreo::method {
@@ -30,6 +31,7 @@ InpaintModels load_inpaint_models(const std::string& prefix) {
   std::map<std::string, std::string> joint_meta;
   for (const char* part : {"joint", "root"}) {
     const std::string path = prefix + "_" + part + ".safetensors";
+    require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
     SafetensorsFile f = load_safetensors(path);
     auto it = f.metadata.find("options");
     if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");

@@ -61,6 +61,6 @@ TEST_CASE("model-info: prints layers and totals equal to the networks' parameter
   CHECK(out.find("total parameters: " + with_commas(m.num_parameters())) != std::string::npos);
   out = model_info("--checkpoint " + dir + "/missing.safetensors", &rc);
   CHECK(rc == 1);
-  CHECK(out.find("missing.safetensors: cannot open") != std::string::npos);
+  CHECK(out.find("missing.safetensors: no such file") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
