@@ -71,9 +71,13 @@ int run_model_info(const std::vector<std::string>& argv) {
     require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
     CheckpointInfo info = read_checkpoint_info(path);
     std::unique_ptr<Module> m;
-    if (info.model_type == "CAUPredictor") m = std::make_unique<CAUPredictor>(CAUPredictorOptions::from_json(info.config_json), gen);
-    else if (info.model_type == "InpaintNet") m = std::make_unique<InpaintNet>(InpaintNetOptions::from_json(info.config_json), gen);
-    else throw std::runtime_error(path + ": unknown model type '" + info.model_type + "'");
+    try {
+      if (info.model_type == "CAUPredictor") m = std::make_unique<CAUPredictor>(CAUPredictorOptions::from_json(info.config_json), gen);
+      else if (info.model_type == "InpaintNet") m = std::make_unique<InpaintNet>(InpaintNetOptions::from_json(info.config_json), gen);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + ": bad model config: " + e.what());
+    }
+    if (!m) throw std::runtime_error(path + ": unknown model type '" + info.model_type + "'");
     load_checkpoint(path, *m);  // validates names and shapes against the config
     print_model(*m, info.model_type + " from " + path + " (step " + std::to_string(info.step) + ", seed " +
                         std::to_string(info.seed) + ")",

@@ -1,5 +1,7 @@
 // choreo: one binary, many subcommands (`choreo --help`, `choreo CMD --help`).
 #include <iostream>
+#include <new>
+#include <string>
 
 #include "apps/cli.h"
 
@@ -35,8 +37,18 @@ int main(int argc, char** argv) {
   } catch (const choreo::cli::UsageError& e) {
     std::cerr << "choreo " << args[0] << ": " << e.what();
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "choreo " << args[0] << ": error: out of memory (an input is far larger than expected, or damaged)\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "choreo " << args[0] << ": error: " << e.what() << "\n";
+    // Our errors say "<file>: <problem>". A bare library text ("stoi", "std::bad_array_new_length")
+    // means an input reached a conversion unchecked: say so in words rather than print it alone.
+    const std::string what = e.what();
+    if (what.find(' ') == std::string::npos)
+      std::cerr << "choreo " << args[0] << ": error: an input could not be read (unexpected failure in " << what
+                << "; please report the command)\n";
+    else
+      std::cerr << "choreo " << args[0] << ": error: " << what << "\n";
     return 1;
   }
 }

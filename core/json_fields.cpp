@@ -81,6 +81,25 @@ double json_number(const nlohmann::json& obj, const std::string& key, double lo,
   return x;
 }
 
+std::vector<int> json_int_list(const nlohmann::json& obj, const std::string& key, int lo, int hi) {
+  const nlohmann::json& v = json_field(obj, key);
+  if (!v.is_array()) throw std::invalid_argument(key + " is " + kind(v) + " (" + shown(v) + "), not an array of integers");
+  std::vector<int> out;
+  for (size_t i = 0; i < v.size(); ++i) out.push_back(static_cast<int>(json_int_value(v[i], key + "[" + std::to_string(i) + "]", lo, hi)));
+  return out;
+}
+
+nlohmann::json json_parse_object(const std::string& text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument("not valid JSON (" + json_error_words(e) + ")");
+  }
+  if (!j.is_object()) throw std::invalid_argument("is " + kind(j) + ", not an object");
+  return j;
+}
+
 std::string json_string(const nlohmann::json& obj, const std::string& key) { return json_string_value(json_field(obj, key), key); }
 
 }  // namespace choreo

@@ -5,6 +5,7 @@
 #pragma once
 #include <exception>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,10 @@ long long json_int(const nlohmann::json& obj, const std::string& key, long long 
 double json_number(const nlohmann::json& obj, const std::string& key, double lo, double hi);
 // A string (of any content: the caller checks what it names).
 std::string json_string(const nlohmann::json& obj, const std::string& key);
+// An array of integers, each in [lo, hi] (named "<key>[i]" in a message).
+std::vector<int> json_int_list(const nlohmann::json& obj, const std::string& key, int lo, int hi);
+// A JSON object parsed from `text`; throws "not valid JSON (<words>)" or "... not an object".
+nlohmann::json json_parse_object(const std::string& text);
 // The same checks on a value that is not a field (an array element): `what` names it.
 long long json_int_value(const nlohmann::json& v, const std::string& what, long long lo, long long hi);
 std::string json_string_value(const nlohmann::json& v, const std::string& what);

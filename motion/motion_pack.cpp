@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io.h"
+#include "core/json_fields.h"
 #include "motion/quat.h"
 
 #ifndef CHOREO_DEFAULT_PACK
@@ -225,7 +226,7 @@ MotionPack MotionPack::load(const std::string& dir) {
   try {
     idx = json::parse(choreo::read_file(ip));
   } catch (const json::exception& e) {
-    throw std::runtime_error(ip + ": malformed pack index (" + e.what() + ")");
+    throw std::runtime_error(ip + ": malformed pack index (" + json_error_words(e) + ")");
   }
   try {
     if (idx.at("format") != "choreo-motion-pack") throw std::runtime_error("not a choreo motion pack");
@@ -264,13 +265,16 @@ MotionPack MotionPack::load(const std::string& dir) {
       p.file_bytes_[file] = std::move(bytes);
     }
     const size_t frame_bytes = 12 + kQuatBytes * p.skeleton_.names.size();
-    for (const auto& c : idx.at("caus")) {
+    const json& caus = json_field(idx, "caus");
+    if (!caus.is_array()) throw std::runtime_error("caus is not an array");
+    for (size_t k = 0; k < caus.size(); ++k) try {
+      const json& c = caus[k];
       CauInfo i;
-      i.tag = c.at("tag");
+      i.tag = json_string(c, "tag");
       check_cau_tag(i.tag);
       if (p.info_.count(i.tag)) throw std::runtime_error("CAU tag '" + i.tag + "' appears twice");
-      i.dance_type = c.at("dance_type");
-      i.capture = c.at("capture");
+      i.dance_type = json_string(c, "dance_type");
+      i.capture = json_string(c, "capture");
       i.beats = static_cast<int>(get_int(c, "beats", 1, kMaxBeats));
       i.frames = static_cast<int>(get_int(c, "frames", 2, kMaxClipFrames));
       i.source_start = c.at("source_start");
@@ -279,7 +283,7 @@ MotionPack MotionPack::load(const std::string& dir) {
       i.beat_anchors = c.at("beat_anchors").get<std::vector<double>>();
       check_clip_fields(i.tag, i.frames, i.beats, i.kinematic_beats, i.beat_anchors, i.source_start, i.source_end);
       if (!p.capture_skeletons_.count(i.capture)) throw std::runtime_error("CAU " + i.tag + " names unknown capture " + i.capture);
-      const std::string file = c.at("file");
+      const std::string file = json_string(c, "file");
       if (!p.file_bytes_.count(file)) throw std::runtime_error("CAU " + i.tag + " names " + file + ", which the index does not list");
       const size_t off = static_cast<size_t>(get_int(c, "offset", 0, 1ll << 40));
       const size_t need = static_cast<size_t>(i.frames) * frame_bytes;
@@ -287,16 +291,20 @@ MotionPack MotionPack::load(const std::string& dir) {
         throw std::runtime_error("CAU " + i.tag + " runs past the end of " + file + " (truncated pack?)");
       p.where_[i.tag] = {file, off};
       p.info_[i.tag] = i;
+    } catch (const json::exception& e) {  // a field of the wrong type: say which entry
+      throw std::runtime_error("caus[" + std::to_string(k) + "]: " + json_error_words(e));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("caus[" + std::to_string(k) + "]: " + e.what());
     }
     std::set<std::string> without_motion;
     for (const auto& n : idx.at("no_motion")) {
-      NoMotion nm{n.at("tag"), n.at("reason"), static_cast<int>(get_int(n, "beats", 0, kMaxBeats))};
+      NoMotion nm{json_string(n, "tag"), json_string(n, "reason"), static_cast<int>(get_int(n, "beats", 0, kMaxBeats))};
       check_cau_tag(nm.tag);
       if (p.info_.count(nm.tag) || !without_motion.insert(nm.tag).second) throw std::runtime_error("CAU tag '" + nm.tag + "' appears twice");
       p.no_motion_.push_back(nm);
     }
   } catch (const json::exception& e) {
-    throw std::runtime_error(ip + ": malformed pack index (" + e.what() + ")");
+    throw std::runtime_error(ip + ": malformed pack index (" + json_error_words(e) + ")");
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(ip + ": " + e.what());
   } catch (const std::runtime_error& e) {

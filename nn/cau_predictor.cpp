@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/json_fields.h"
+
 namespace choreo::nn {
 
 namespace {
@@ -46,20 +48,22 @@ std::string CAUPredictorOptions::to_json() const {
 CAUPredictorOptions CAUPredictorOptions::from_json(const std::string& s) {
   CAUPredictorOptions o;
   try {
-    nlohmann::json j = nlohmann::json::parse(s);
-    o.in_channels = j.at("in_channels");
-    o.window = j.at("window");
-    o.enc_channels = j.at("enc_channels").get<std::vector<int>>();
-    o.kernel = j.at("kernel");
-    o.stride = j.at("stride");
-    o.m_dim = j.at("m_dim");
-    o.emb_dim = j.at("emb_dim");
-    o.hidden = j.at("hidden");
-    o.vocab = j.at("vocab");
-    o.dropout = j.value("dropout", 0.0);
-    o.decoder = j.value("decoder", std::string("gru"));
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("CAUPredictorOptions: bad config JSON (") + e.what() + ")");
+    // Each field read as an integer of at most 2^20 before validate() checks what it means.
+    constexpr int kBig = 1 << 20;
+    const nlohmann::json j = json_parse_object(s);
+    o.in_channels = static_cast<int>(json_int(j, "in_channels", 0, kBig));
+    o.window = static_cast<int>(json_int(j, "window", 0, kBig));
+    o.enc_channels = json_int_list(j, "enc_channels", 0, kBig);
+    o.kernel = static_cast<int>(json_int(j, "kernel", 0, kBig));
+    o.stride = static_cast<int>(json_int(j, "stride", 0, kBig));
+    o.m_dim = static_cast<int>(json_int(j, "m_dim", 0, kBig));
+    o.emb_dim = static_cast<int>(json_int(j, "emb_dim", 0, kBig));
+    o.hidden = static_cast<int>(json_int(j, "hidden", 0, kBig));
+    o.vocab = static_cast<int>(json_int(j, "vocab", 0, kBig));
+    if (j.contains("dropout")) o.dropout = json_number(j, "dropout", 0, 1);
+    if (j.contains("decoder")) o.decoder = json_string(j, "decoder");
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("CAU predictor options: ") + e.what());
   }
   o.validate();
   return o;

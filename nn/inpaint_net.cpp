@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/json_fields.h"
+
 namespace choreo::nn {
 
 namespace {
@@ -83,18 +85,20 @@ std::string InpaintNetOptions::to_json() const {
 InpaintNetOptions InpaintNetOptions::from_json(const std::string& s) {
   InpaintNetOptions o;
   try {
-    nlohmann::json j = nlohmann::json::parse(s);
-    o.params = j.at("params");
-    o.frames = j.at("frames");
-    o.feat = j.at("feat");
-    o.feat_pad = j.at("feat_pad");
-    o.hidden = j.at("hidden");
-    o.frame_layers = j.at("frame_layers");
-    o.kernel = j.at("kernel");
-    o.unet_channels = j.at("unet_channels").get<std::vector<int>>();
-    o.bottleneck = j.at("bottleneck");
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("InpaintNetOptions: bad config JSON (") + e.what() + ")");
+    // Each field read as an integer of at most 2^20 before validate() checks what it means.
+    constexpr int kBig = 1 << 20;
+    const nlohmann::json j = json_parse_object(s);
+    o.params = static_cast<int>(json_int(j, "params", 0, kBig));
+    o.frames = static_cast<int>(json_int(j, "frames", 0, kBig));
+    o.feat = static_cast<int>(json_int(j, "feat", 0, kBig));
+    o.feat_pad = static_cast<int>(json_int(j, "feat_pad", 0, kBig));
+    o.hidden = static_cast<int>(json_int(j, "hidden", 0, kBig));
+    o.frame_layers = static_cast<int>(json_int(j, "frame_layers", 0, kBig));
+    o.kernel = static_cast<int>(json_int(j, "kernel", 0, kBig));
+    o.unet_channels = json_int_list(j, "unet_channels", 0, kBig);
+    o.bottleneck = static_cast<int>(json_int(j, "bottleneck", 0, kBig));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("inpainting options: ") + e.what());
   }
   o.validate();
   return o;

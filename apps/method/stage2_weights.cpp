@@ -35,7 +35,13 @@ InpaintModels load_inpaint_models(const std::string& prefix) {
     SafetensorsFile f = load_safetensors(path);
     auto it = f.metadata.find("options");
     if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");
-    auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
+    nn::InpaintNetOptions o;
+    try {
+      o = nn::InpaintNetOptions::from_json(it->second);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path + ": bad 'options' metadata: " + e.what());
+    }
+    auto net = std::make_unique<nn::InpaintNet>(o, gen);
     net->load_state_dict(f);
     check_loaded_params(path, *net, f.metadata);
     if (std::string(part) == "joint") joint_meta = f.metadata;

@@ -47,3 +47,15 @@ TEST_CASE("inputs: a FIFO or a folder is refused before it is opened", "[inputs]
   expect_refused("mocap convert " + q(fifo) + " -o " + q(out), fifo, is_fifo, out);
   expect_refused("beats " + q(fifo) + " -o " + q(out), fifo, is_fifo, out);
 }
+
+TEST_CASE("errors: running out of memory is said in words, not as a bare std::bad_alloc", "[inputs]") {
+  // A 40 MB address-space limit leaves room to start but not to analyse the song.
+  const std::string out = make_temp_dir("nomem") + "/out";
+  std::string log;
+  const int rc = run_command("ulimit -v 40000; " + choreo_binary() + " dance " + q(song()) + " --threads 1 -o " + q(out), &log);
+  INFO(log);
+  REQUIRE(rc != 0);
+  CHECK(log.find("error: out of memory") != std::string::npos);
+  CHECK(log.find("error: std::bad_alloc") == std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+}

@@ -78,6 +78,25 @@ TEST_CASE("pack: index fields out of range are refused naming index.json") {
   }
 }
 
+TEST_CASE("pack: index fields of the wrong type are refused in words, naming index.json and the field") {
+  struct Case { const char* what; std::function<void(json&)> edit; const char* expect; };
+  const std::vector<Case> cases = {
+      {"numeric tag", [](json& i) { i["caus"][0]["tag"] = 5; }, "caus[0]: tag is an integer"},
+      {"missing capture", [](json& i) { i["caus"][0].erase("capture"); }, "caus[0]: capture is missing"},
+      {"string anchors", [](json& i) { i["caus"][0]["beat_anchors"] = "0,1"; }, "caus[0]: type must be array"},
+      {"no-motion reason", [](json& i) { i["no_motion"][0]["reason"] = json::array(); }, "reason is an array"},
+      {"string fps", [](json& i) { i["fps"] = "80"; }, "type must be number, but is string"},
+  };
+  for (const Case& c : cases) {
+    const std::string dir = edited_pack("packtype", c.edit);
+    const std::string err = load_error(dir);
+    INFO(c.what << ": " << err);
+    CHECK_THAT(err, Catch::StartsWith(dir + "/index.json: ") && Catch::Contains(c.expect));
+    CHECK(err.find("json.exception") == std::string::npos);
+    fs::remove_all(dir);
+  }
+}
+
 TEST_CASE("pack: a zeroed, bit-flipped or foreign clip file is refused by its checksum") {
   const std::string dir = choreo::test::make_temp_dir("packsum");
   write_motion_pack(synthetic_library(), dir, "test");
