@@ -7,6 +7,8 @@
 #include <iostream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "apps/cli.h"
 #include "apps/cmd_mocap.h"
 #include "audio/times_io.h"
@@ -65,22 +67,24 @@ int run_stitch(const std::vector<std::string>& argv) {
   try {
     d = motion::stitch_dance(pack, tags, beats, so);
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(args.get("--beats") + ": " + e.what());
+    // The beats file is to blame only for the messages about beats (stitch.h); the rest are the tags'.
+    const std::string what = e.what();
+    throw std::runtime_error((what.find("beat") != std::string::npos ? args.get("--beats")
+                              : std::filesystem::is_regular_file(args.get("--cau")) ? args.get("--cau") : "option --cau") + ": " + what);
   }
   motion::write_bvh(args.get("-o"), d.motion);
   if (args.has("--timeline")) {
-    std::ostringstream os;
-    os << "{\n \"fps\": " << d.motion.fps << ",\n \"frames\": " << d.motion.frames() << ",\n \"clips\": [";
-    for (size_t i = 0; i < d.clips.size(); ++i)
-      os << (i ? "," : "") << "\n  {\"tag\": \"" << d.clips[i].tag << "\", \"first_frame\": " << d.clips[i].first_frame << ", \"frames\": " << d.clips[i].frames << ", \"held\": " << (d.clips[i].held ? "true" : "false") << "}";
-    os << "\n ],\n \"transitions\": [";
-    for (size_t i = 0; i < d.transitions.size(); ++i) {
-      const auto& w = d.transitions[i];
-      os << (i ? "," : "") << "\n  {\"boundary\": " << w.boundary << ", \"gap_start\": " << w.gap_start << ", \"gap_len\": " << w.gap_len
-         << ", \"window_start\": " << w.window_start << ", \"window_len\": " << w.window_len << "}";
-    }
-    os << "\n ]\n}\n";
-    choreo::write_file_atomic(args.get("--timeline"), os.str());
+    nlohmann::json tl;
+    tl["fps"] = d.motion.fps;
+    tl["frames"] = d.motion.frames();
+    tl["clips"] = nlohmann::json::array();
+    for (const auto& c : d.clips)
+      tl["clips"].push_back({{"tag", c.tag}, {"first_frame", c.first_frame}, {"frames", c.frames}, {"held", c.held}});
+    tl["transitions"] = nlohmann::json::array();
+    for (const auto& w : d.transitions)
+      tl["transitions"].push_back({{"boundary", w.boundary}, {"gap_start", w.gap_start}, {"gap_len", w.gap_len},
+                                   {"window_start", w.window_start}, {"window_len", w.window_len}});
+    choreo::write_file_atomic(args.get("--timeline"), tl.dump(1) + "\n");
   }
   std::cerr << "wrote " << args.get("-o") << ": " << tags.size() << " CAUs, " << d.motion.frames() << " frames, " << d.transitions.size()
             << " blended transitions\n";

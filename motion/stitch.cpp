@@ -21,6 +21,7 @@ StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string
   std::vector<int> unit_beats;
   std::string first_with_motion;
   for (const auto& t : caus) {
+    check_cau_tag(t);  // invalid_argument naming the tag: it goes into file names and JSON
     if (pack.has(t)) {
       unit_beats.push_back(pack.info(t).beats);
       if (first_with_motion.empty()) first_with_motion = t;
@@ -43,6 +44,19 @@ StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string
       throw std::invalid_argument("beat time " + std::to_string(i + 1) + " is negative, not a number or beyond 10 hours");
     if (i > 0 && !(beats[i] > beats[i - 1])) throw std::invalid_argument("beat times must increase (beat " + std::to_string(i + 1) + ")");
   }
+  char buf[256];
+  if (beats[0] > kMaxLeadIn) {
+    std::snprintf(buf, sizeof buf, "beat 1 is at %.3f s: the first pose would be held %.1f minutes before the dance starts (at most %.0f minutes)",
+                  beats[0], beats[0] / 60, kMaxLeadIn / 60);
+    throw std::invalid_argument(std::string(buf) + "; frame 0 is the music's start, so shift the beat times to start near 0");
+  }
+  for (int i = 1; i < need; ++i)
+    if (beats[static_cast<size_t>(i)] - beats[static_cast<size_t>(i - 1)] > kMaxBeatGap) {
+      std::snprintf(buf, sizeof buf, "beats %d and %d are %.3f s apart (%.3f s to %.3f s), more than %.0f s: a pause, not a tempo to dance to",
+                    i, i + 1, beats[static_cast<size_t>(i)] - beats[static_cast<size_t>(i - 1)], beats[static_cast<size_t>(i - 1)],
+                    beats[static_cast<size_t>(i)], kMaxBeatGap);
+      throw std::invalid_argument(buf);
+    }
   const double fps = pack.fps();
   StitchedDance out;
   Motion& m = out.motion;

@@ -3,8 +3,11 @@
 // (ground position and heading), concatenated, and each transition gap is filled by linear blending
 // (blend.h). The transition windows are returned so an inpainting model can replace the blend.
 //
-// Timing: output frame i is at music time i / fps (frame 0 = the start of the music); before the
-// first CAU's first beat the first pose is held. CAU k spans beats B_k .. B_k + beats_k of the beat
+// Timing: output frame i is at music time i / fps (frame 0 = the start of the music, so the BVH
+// plays in sync with the song in Blender or the dance page); before the first CAU's first beat the
+// first pose is held. That hold and every beat's span cost output frames that no input pays for,
+// so both are bounded: the first beat at most kMaxLeadIn into the music, beats at most kMaxBeatGap
+// apart (a song's intro lasts seconds to a few minutes; the slowest dance tempo is ~1.1 s a beat). CAU k spans beats B_k .. B_k + beats_k of the beat
 // list, B_0 = 0, B_k+1 = B_k + beats_k, so the list needs sum(beats) + 1 times.
 #pragma once
 #include <string>
@@ -13,6 +16,9 @@
 #include "motion/motion_pack.h"
 
 namespace choreo::motion {
+
+constexpr double kMaxLeadIn = 600;   // s before the first beat: the first pose held that long
+constexpr double kMaxBeatGap = 10;   // s between two beats a unit spans (6 bpm: a pause, not a tempo)
 
 struct StitchOptions {
   int gap = 64;      // frames blended (or inpainted) around each boundary, centred on it
@@ -43,8 +49,10 @@ struct StitchedDance {
   std::vector<TransitionWindow> transitions;
 };
 
-// Throws std::invalid_argument with a clear message for an unknown CAU, too few or unordered beats,
-// or beats so close together that a unit would get no output frame.
+// Throws std::invalid_argument with a clear message for an invalid or unknown CAU tag, too few or
+// unordered beats, a first beat beyond kMaxLeadIn or beats further apart than kMaxBeatGap, or beats
+// so close together that a unit would get no output frame. Only the messages about the beats
+// contain the word "beat".
 StitchedDance stitch_dance(const MotionPack& pack, const std::vector<std::string>& caus, const std::vector<double>& beat_times,
                            const StitchOptions& opt = {});
 

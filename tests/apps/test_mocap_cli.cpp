@@ -7,6 +7,8 @@
 #include <random>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "motion/bvh.h"
 #include "motion/kinematic_beats.h"
 #include "motion/metrics.h"
@@ -176,4 +178,28 @@ TEST_CASE("mocap cli: exported BVH imports in Blender headless with all bones an
   CHECK(log.find("blender-bvh: ok") != std::string::npos);
   // A wrong expectation must fail: the check can fail.
   CHECK(run_command("blender -b --factory-startup --python-exit-code 1 --python " + q(script) + " -- " + q(out) + " 22 160", &log) != 0);
+}
+
+TEST_CASE("mocap cli: stitch refuses beats that start at 35,000 s and tags with a quote, and its timeline is JSON") {
+  const std::string dir = make_temp_dir("stitchin"), out = dir + "/dance.bvh", tl = dir + "/t.json";
+  std::string late, ok;
+  for (int k = 0; k < 40; ++k) {
+    late += std::to_string(35000 + 0.5 * k) + "\n";
+    ok += std::to_string(1 + 0.5 * k) + "\n";
+  }
+  write(dir + "/late.txt", late);
+  write(dir + "/ok.txt", ok);
+  const std::string stitch = "timeout 120 " + choreo_binary() + " mocap stitch -o " + q(out) + " --timeline " + q(tl);
+  expect_clean_failure(stitch + " --cau C-1-1,C-2-1 --beats " + q(dir + "/late.txt"), "late.txt: beat 1 is at 35000.000 s", out);
+  CHECK_FALSE(fs::exists(tl));
+  expect_clean_failure(stitch + " --cau 'C-1-1,C-2\"-1' --beats " + q(dir + "/ok.txt"), "CAU tag 'C-2\"-1'", out);
+  CHECK_FALSE(fs::exists(tl));
+  std::string log;
+  REQUIRE(run_command(stitch + " --cau C-1-1,C-2-1 --beats " + q(dir + "/ok.txt"), &log) == 0);
+  const auto j = nlohmann::json::parse(slurp(tl));
+  REQUIRE(j.at("clips").size() == 2);
+  CHECK(j["clips"][1]["tag"] == "C-2-1");
+  CHECK(j["clips"][1]["first_frame"].get<int>() > 0);
+  CHECK(j["frames"].get<int>() == choreo::motion::read_bvh(out).frames());
+  CHECK(j.at("transitions").size() == 1);
 }

@@ -52,6 +52,31 @@ TEST_CASE("pack: beats too close for one frame per unit are refused, not a crash
   fs::remove_all(dir);
 }
 
+TEST_CASE("pack: a late first beat or a long pause is refused before any frame is made") {
+  // Frame 0 is the music's start and the first pose is held until the first beat: beats starting
+  // at 35,000 s would make a 2.8-million-frame dance out of 14 beat times.
+  const std::string dir = choreo::test::make_temp_dir("packlate");
+  write_motion_pack(synthetic_library(), dir, "test");
+  const MotionPack pack = MotionPack::load(dir);
+  const std::vector<std::string> units = {"C-1-1", "C-2-1", "R-1-1"};
+  auto pulse = [](double start, double period) {
+    std::vector<double> b;
+    for (int k = 0; k <= 13; ++k) b.push_back(start + period * k);
+    return b;
+  };
+  CHECK_THROWS_WITH(stitch_dance(pack, units, pulse(35000, 0.5)), Catch::StartsWith("beat 1 is at 35000.000 s") && Catch::Contains("at most 10 minutes"));
+  CHECK_THROWS_WITH(stitch_dance(pack, units, pulse(601, 0.5)), Catch::StartsWith("beat 1 is at 601.000 s"));
+  std::vector<double> pause = pulse(1, 0.5);
+  for (size_t k = 5; k < pause.size(); ++k) pause[k] += 3600;  // an hour between beats 5 and 6
+  CHECK_THROWS_WITH(stitch_dance(pack, units, pause), Catch::StartsWith("beats 5 and 6 are 3600.500 s apart"));
+  // Within the bounds the intro is held and the dance ends on its last beat.
+  CHECK(stitch_dance(pack, units, pulse(599, 0.5)).motion.frames() == std::lround((599 + 6.0) * 80) + 1);
+  CHECK(stitch_dance(pack, units, pulse(1, 9.5)).motion.frames() == std::lround((1 + 9.5 * 12) * 80) + 1);
+  // A tag that could not be a file name or a JSON string is refused as a tag.
+  CHECK_THROWS_WITH(stitch_dance(pack, {"C-1-1", "C-2\"-1"}, pulse(1, 0.5)), Catch::StartsWith("CAU tag 'C-2\"-1'"));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("pack: index fields out of range are refused naming index.json") {
   struct Case { const char* what; std::function<void(json&)> edit; const char* expect; };
   const std::vector<Case> cases = {
