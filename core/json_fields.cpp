@@ -55,7 +55,8 @@ long long json_int_value(const nlohmann::json& v, const std::string& what, long 
   if (!v.is_number_integer()) throw std::invalid_argument(what + " is " + kind(v) + " (" + shown(v) + ")" + range);
   if (v.is_number_unsigned()) {
     const unsigned long long u = v.get<unsigned long long>();
-    if (hi < 0 || u > static_cast<unsigned long long>(hi)) throw std::invalid_argument(what + " is " + shown(v) + ", out of range" + range);
+    // nlohmann stores every non-negative integer as unsigned: check both ends here too.
+    if (hi < 0 || u > static_cast<unsigned long long>(hi) || (lo > 0 && u < static_cast<unsigned long long>(lo))) throw std::invalid_argument(what + " is " + shown(v) + ", out of range" + range);
     return static_cast<long long>(u);
   }
   const long long x = v.get<long long>();

@@ -114,6 +114,7 @@ TEST_CASE("choreography JSON: fields out of range are refused as file: dance/fie
       {"100", "350", "[]", "[]", "DANCE_C_1/movements is empty"},
       {"100", "350", ok_moves, "[2, 4]", "DANCE_C_1/movements has 3 units but durations 2"},
       {"100", "350", ok_moves, "[2, -4, 4]", "DANCE_C_1/durations[1] is -4, out of range"},
+      {"100", "350", ok_moves, "[2, 0, 4]", "DANCE_C_1/durations[1] is 0, out of range"},
       {"100", "350", R"(["START", 7, "C-1-1"])", ok_durations, "DANCE_C_1/movements[1] is an integer"},
       {"100", "350", R"(["START", "C-1-1\"x", "C-1-1"])", ok_durations, "DANCE_C_1/movements[1]: CAU tag"},
       {"100", "101", ok_moves, ok_durations, "beat, outside 0.1..2 s"},  // 10 beats in 40 ms
