@@ -2,37 +2,49 @@
 #include "audio/tempo_eval.h"
 
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "audio/dbn_beats.h"
+#include "core/io.h"
+#include "core/json_fields.h"
 
 namespace choreo::audio {
 
 std::string GridDance::music_path(const std::string& dir) const { return dir + "/music/" + style + "/" + std::to_string(id) + ".mp3"; }
 
 std::vector<GridDance> read_grid_dances(const std::string& dir) {
+  // The same plausibility bounds as the stage-1 reader of these files (apps/method/choreography.cpp):
+  // frames within the first hour of music at 25 fps, units of 1..64 beats, ids 0..99999.
+  constexpr long long kMaxFrame = 3600 * 25;
   std::vector<GridDance> out;
   for (const char* style : {"C", "R", "T", "W"}) {
     const std::string path = dir + "/choreography/" + style + ".json";
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error(path + ": cannot open");
     nlohmann::json j;
     try {
-      in >> j;
-      for (const auto& d : j) {
+      j = nlohmann::json::parse(read_file(path));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(path + ": not valid JSON (" + json_error_words(e) + ")");
+    }
+    if (!j.is_array()) throw std::runtime_error(path + ": expected an array of dances");
+    for (size_t i = 0; i < j.size(); ++i) {
+      const nlohmann::json& d = j[i];
+      try {
         GridDance g;
         g.style = style;
-        g.id = d.at("dance_id").get<int>();
-        g.start_s = d.at("start_pos").get<double>() / 25.0;
-        g.end_s = d.at("end_pos").get<double>() / 25.0;
-        for (const auto& b : d.at("durations")) g.beats += b.get<int>();
+        g.id = static_cast<int>(json_int(d, "dance_id", 0, 99999));
+        const long long start = json_int(d, "start_pos", 0, kMaxFrame - 1), end = json_int(d, "end_pos", start + 1, kMaxFrame);
+        g.start_s = start / 25.0;
+        g.end_s = end / 25.0;
+        const nlohmann::json& durations = json_field(d, "durations");
+        if (!durations.is_array() || durations.empty()) throw std::invalid_argument("durations is not a list of beat counts");
+        for (size_t k = 0; k < durations.size(); ++k)
+          g.beats += static_cast<int>(json_int_value(durations[k], "durations[" + std::to_string(k) + "]", 1, 64));
         out.push_back(g);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(path + ": dance " + std::to_string(i + 1) + "/" + e.what());
       }
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path + ": " + e.what());
     }
   }
   return out;

@@ -147,6 +147,9 @@ TEST_CASE("optim: exported state resumes bit-identically; mismatches are clear e
   Adam reshaped({{"w", wrong}});
   CHECK_THROWS_WITH(reshaped.import_state("optim.", f, f.metadata.at("optim")), Catch::Contains("has shape [3]"));
   CHECK_THROWS_WITH(reshaped.import_state("optim.", f, "{nope"), Catch::Contains("not valid JSON"));
+  // The JSON library's own texts are put in words, without its "[json.exception...]" prefix.
+  for (const char* bad : {"{nope", "{\"kind\": 5}", "[]"})
+    CHECK_THROWS_WITH(reshaped.import_state("optim.", f, bad), Catch::StartsWith(path + ": optimizer state: ") && !Catch::Contains("json.exception"));
   std::filesystem::remove_all(dir);
 }
 
@@ -173,6 +176,9 @@ TEST_CASE("optim: ReduceLROnPlateau counts bad epochs, reduces, cools down and r
   std::string st = sched.export_state();
   ReduceLROnPlateau copy(opt, o);
   copy.import_state(st, "x");
+  for (const char* bad : {"{nope", "{\"num_bad_epochs\": \"two\"}", "{}"})
+    CHECK_THROWS_WITH(ReduceLROnPlateau(opt, o).import_state(bad, "x"),
+                      Catch::StartsWith("x: scheduler state: ") && !Catch::Contains("json.exception"));
   CHECK(copy.num_bad_epochs() == sched.num_bad_epochs());
   CHECK(copy.cooldown_counter() == sched.cooldown_counter());
   CHECK(copy.best() == sched.best());
