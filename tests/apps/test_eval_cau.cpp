@@ -14,8 +14,9 @@ using namespace choreo::test;
 TEST_CASE("eval-cau: the stage-1 protocol runs on the real corpus and reports every row (real data)", "[eval-cau]") {
   const std::string data = shared_path("choreonet");
   const std::string dir = make_temp_dir("eval-cau");
+  // The feature cache is shared with the other tests that read the corpus (it is keyed by content).
   std::string log;
-  const int rc = run_command(choreo_binary() + " eval-cau --data " + data + " --cache " + dir + "/cache --folds 2 --epochs 1" +
+  const int rc = run_command(choreo_binary() + " eval-cau --data " + data + " --cache feature-cache --folds 2 --epochs 1" +
                                  " --samples 1 --json " + dir + "/r.json --markdown " + dir + "/r.md",
                              &log);
   INFO(log);

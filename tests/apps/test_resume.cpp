@@ -81,12 +81,12 @@ TEST_CASE("train-cau: a run killed with SIGKILL and resumed ends with the bytes 
 
 TEST_CASE("train-inpaint: the pair killed with SIGKILL and resumed ends with the bytes of an unbroken run (real data)",
           "[resume]") {
-  // Two captures (one held out) keep the run short.
+  // Two captures and no validation capture keep the run short (the held-out scores are not what is tested).
   const std::string dir = make_temp_dir("resume-inpaint");
   fs::create_directories(dir + "/data/raw_c3d");
-  for (const char* c : {"5", "19"})
+  for (const char* c : {"5", "19"})  // both train
     fs::create_symlink(shared_path(std::string("choreonet/raw_c3d/") + c + ".c3d"), dir + "/data/raw_c3d/" + c + ".c3d");
-  const std::string base = choreo_binary() + " train-inpaint --data " + dir + "/data --steps 6 --batch 2 --checkpoint-every 2";
+  const std::string base = choreo_binary() + " train-inpaint --data " + dir + "/data --val none --steps 6 --batch 2 --checkpoint-every 2";
   std::string out;
   REQUIRE(run_command(base + " --threads 1 -o " + dir + "/whole", &out) == 0);
   INFO(out);
