@@ -251,6 +251,54 @@ Kernels gru_kernels(bool with_h0, bool with_biases) {
   return k;
 }
 
+// ---- LSTM -------------------------------------------------------------------------------------------------
+Kernels lstm_kernels(bool with_peephole, bool reverse) {
+  // Inputs: x, w_ih, w_hh, b_ih, b_hh, then the peephole if the row has one.
+  const int peep = with_peephole ? 5 : -1;
+  auto in = [](const KernelBuffers& b, int k) { return k < 0 ? nullptr : b.in[static_cast<size_t>(k)]; };
+  auto grad = [](const KernelBuffers& b, int k) { return k < 0 ? nullptr : b.grad[static_cast<size_t>(k)]; };
+  // N sequences of T steps, I input features, Hd hidden
+  auto dims = [](const KernelBuffers& b, index_t& N, index_t& T, index_t& I, index_t& Hd) {
+    N = shape(b, 0)[0], T = shape(b, 0)[1], I = shape(b, 0)[2], Hd = shape(b, 2)[1];
+  };
+  using Fwd = void (*)(real*, real*, const real*, const real*, const real*, const real*, const real*, const real*,
+                       const real*, const real*, index_t, index_t, index_t, index_t, bool, real*);
+  using Bwd = void (*)(real*, real*, real*, real*, real*, real*, real*, real*, const real*, const real*, const real*,
+                       const real*, const real*, const real*, const real*, const real*, const real*, index_t, index_t,
+                       index_t, index_t, bool);
+  auto forward = [=](Fwd f) {
+    return [=](const KernelBuffers& b) {
+      index_t N, T, I, Hd;
+      dims(b, N, T, I, Hd);
+      f(b.out, b.state, b.in[0], nullptr, nullptr, b.in[1], b.in[2], b.in[3], b.in[4], in(b, peep), N, T, I, Hd,
+        reverse, nullptr);
+    };
+  };
+  auto backward = [=](Bwd f) {
+    return [=](const KernelBuffers& b) {
+      index_t N, T, I, Hd;
+      dims(b, N, T, I, Hd);
+      f(b.grad[0], nullptr, nullptr, b.grad[1], b.grad[2], b.grad[3], b.grad[4], grad(b, peep), b.dout, b.out, b.state,
+        b.in[0], nullptr, nullptr, b.in[1], b.in[2], in(b, peep), N, T, I, Hd, reverse);
+    };
+  };
+  Kernels k;
+  k.out_shape = [=](const KernelBuffers& b) {
+    index_t N, T, I, Hd;
+    dims(b, N, T, I, Hd);
+    return Shape{N, T, Hd};
+  };
+  k.state = KernelState::cache;
+  k.state_size = [=](const KernelBuffers& b) {
+    index_t N, T, I, Hd;
+    dims(b, N, T, I, Hd);
+    return N * T * 5 * Hd;  // per step (i, f, g, o, c)
+  };
+  set_paths(k, forward, backward, kernels::lstm_forward, kernels::lstm_forward_ref, kernels::lstm_backward,
+            kernels::lstm_backward_ref);
+  return k;
+}
+
 // ---- geodesic loss --------------------------------------------------------------------------------------
 Kernels geodesic_kernels() {
   auto quaternions = [](const KernelBuffers& b) { return shape(b, 0).numel() / 4; };
@@ -370,6 +418,30 @@ Tensor gru_composed(const Tensor& x, const Tensor& h0, const Tensor& w_ih, const
     Tensor n = choreo::tanh(add(slice(gi, 1, 2 * Hd, 3 * Hd), mul(r, slice(gh, 1, 2 * Hd, 3 * Hd))));
     h = add(mul(add_scalar(neg(z), 1), n), mul(z, h));
     steps.push_back(reshape(h, Shape{N, 1, Hd}));
+  }
+  return concat(steps, 1);
+}
+
+Tensor lstm_composed(const Tensor& x, const Tensor& h0, const Tensor& c0, const Tensor& w_ih, const Tensor& w_hh,
+                     const Tensor& b_ih, const Tensor& b_hh, const Tensor& peephole, bool reverse) {
+  const index_t N = x.size(0), T = x.size(1), I = x.size(2), Hd = w_hh.size(1);
+  Tensor h = h0.defined() ? h0 : Tensor::zeros({N, Hd});
+  Tensor c = c0.defined() ? c0 : Tensor::zeros({N, Hd});
+  auto gate = [Hd](const Tensor& a, index_t k) { return slice(a, 1, k * Hd, (k + 1) * Hd); };
+  auto peep = [&](index_t k, const Tensor& state) { return mul(slice(peephole, 0, k * Hd, (k + 1) * Hd), state); };
+  std::vector<Tensor> steps(static_cast<size_t>(T));
+  for (index_t s = 0; s < T; ++s) {
+    const index_t t = reverse ? T - 1 - s : s;
+    Tensor xt = reshape(slice(x, 1, t, t + 1), Shape{N, I});
+    Tensor a = add(linear(xt, w_ih, b_ih), linear(h, w_hh, b_hh));
+    Tensor ai = gate(a, 0), af = gate(a, 1);
+    if (peephole.defined()) ai = add(ai, peep(0, c)), af = add(af, peep(1, c));
+    Tensor i = sigmoid(ai), f = sigmoid(af), g = choreo::tanh(gate(a, 2));
+    c = add(mul(f, c), mul(i, g));
+    Tensor ao = gate(a, 3);
+    if (peephole.defined()) ao = add(ao, peep(2, c));
+    h = mul(sigmoid(ao), choreo::tanh(c));
+    steps[static_cast<size_t>(t)] = reshape(h, Shape{N, 1, Hd});
   }
   return concat(steps, 1);
 }

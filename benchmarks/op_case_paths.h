@@ -26,6 +26,9 @@ Kernels linear_kernels();                            // x [..., I], weight [O, I
 Kernels matmul_kernels();                            // [(B,) M, K] x [(B,) K, Nc]
 // x [N, T, I], h0 [N, Hd] (if with_h0), w_ih [3Hd, I], w_hh [3Hd, Hd], b_ih, b_hh [3Hd] (if with_biases)
 Kernels gru_kernels(bool with_h0, bool with_biases);
+// x [N, T, I], w_ih [4Hd, I], w_hh [4Hd, Hd], b_ih, b_hh [4Hd], peephole [3Hd] (if with_peephole);
+// zero initial state (the table's kernel buffers hold at most six inputs)
+Kernels lstm_kernels(bool with_peephole, bool reverse);
 // pred, target [..., 4] -> the summed angle (a scalar), per-quaternion angles as the extra output
 Kernels geodesic_kernels();
 
@@ -37,5 +40,8 @@ Tensor conv_transpose2d_composed(const Tensor& x, const Tensor& weight, const Te
 // PyTorch's GRU equations one step at a time.
 Tensor gru_composed(const Tensor& x, const Tensor& h0, const Tensor& w_ih, const Tensor& w_hh, const Tensor& b_ih,
                     const Tensor& b_hh);
+// The LSTM's equations (core/ops.h) one step at a time; undefined h0, c0, biases, peephole as in lstm.
+Tensor lstm_composed(const Tensor& x, const Tensor& h0, const Tensor& c0, const Tensor& w_ih, const Tensor& w_hh,
+                     const Tensor& b_ih, const Tensor& b_hh, const Tensor& peephole, bool reverse);
 
 }  // namespace choreo::opcases

@@ -456,6 +456,56 @@ void gru_rows(Table& t) {
   b.tol = gru_tolerance();
 }
 
+// x [N, T, I], h0 and c0 [N, Hd] (if with_state), weights [4Hd, I] and [4Hd, Hd], biases [4Hd],
+// peephole [3Hd] (if with_peephole), at the given scales.
+std::vector<Input> lstm_inputs(index_t N, index_t T, index_t I, index_t Hd, bool with_state, bool with_peephole,
+                               double w_scale, double b_scale) {
+  std::vector<Input> in{named(normal({N, T, I}), "x")};
+  if (with_state) in.push_back(named(normal({N, Hd}, 0.5), "h0")), in.push_back(named(normal({N, Hd}, 0.5), "c0"));
+  in.push_back(named(normal({4 * Hd, I}, w_scale), "weight_ih"));
+  in.push_back(named(normal({4 * Hd, Hd}, w_scale), "weight_hh"));
+  in.push_back(named(normal({4 * Hd}, b_scale), "bias_ih"));
+  in.push_back(named(normal({4 * Hd}, b_scale), "bias_hh"));
+  if (with_peephole) in.push_back(named(normal({3 * Hd}, 0.5), "peephole"));
+  return in;
+}
+
+void lstm_rows(Table& t) {
+  // With state: x, h0, c0, w_ih, w_hh, b_ih, b_hh[, peephole]. Without: x, w_ih, w_hh, b_ih, b_hh[, peephole].
+  auto op_with_state = [](bool reverse) {
+    return [reverse](V x) {
+      return lstm(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x.size() > 7 ? x[7] : Tensor(), reverse);
+    };
+  };
+  auto composed_with_state = [](bool reverse) {
+    return [reverse](V x) {
+      return lstm_composed(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x.size() > 7 ? x[7] : Tensor(), reverse);
+    };
+  };
+  auto op_zero_state = [](bool reverse) {
+    return [reverse](V x) {
+      return lstm(x[0], Tensor(), Tensor(), x[1], x[2], x[3], x[4], x.size() > 5 ? x[5] : Tensor(), reverse);
+    };
+  };
+  for (bool peep : {false, true})
+    for (bool reverse : {false, true}) {
+      const std::string tag = std::string(peep ? " peephole" : "") + (reverse ? " reverse" : "");
+      t.add("lstm" + tag, G, lstm_inputs(2, 4, 3, 3, true, peep, 0.6, 0.5), op_with_state(reverse));
+      OpCase& c = t.add("lstm batch 3" + tag, G | C, lstm_inputs(3, 5, 4, 3, true, peep, 0.6, 0.5),
+                        op_with_state(reverse));
+      c.composed = composed_with_state(reverse);
+      OpCase& k = t.add("lstm 4x25x30 hidden 16" + tag, K, lstm_inputs(4, 25, 30, 16, false, peep, 0.25, 0.1),
+                        op_zero_state(reverse));
+      k.kernels = lstm_kernels(peep, reverse);
+      k.tol = gru_tolerance();
+    }
+  std::vector<Input> bare = lstm_inputs(3, 3, 2, 2, false, false, 0.6, 0);
+  t.add("lstm zero state no biases", G, {bare[0], bare[1], bare[2]},
+        [](V x) { return lstm(x[0], Tensor(), Tensor(), x[1], x[2], Tensor(), Tensor()); });
+  t.add("lstm batch 80 peephole", D, lstm_inputs(80, 12, 20, 64, true, true, 0.5, 0.5), op_with_state(false));
+  t.add("lstm batch 80 reverse", D, lstm_inputs(80, 12, 20, 64, true, false, 0.5, 0.5), op_with_state(true));
+}
+
 // ---- losses -----------------------------------------------------------------------------------------------
 // The per-quaternion angles hold to a few float ulps of π; the sum accumulates in double.
 Tolerance geodesic_tolerance() {
@@ -517,6 +567,7 @@ std::vector<OpCase> build_table() {
   conv_rows(t);
   pool_rows(t);
   gru_rows(t);
+  lstm_rows(t);
   loss_rows(t);
   std::set<std::string> names;
   for (const OpCase& r : t.rows)

@@ -9,7 +9,7 @@
 //   L, Lo   input / output length (1-d)   KH, KW   kernel height / width (K for 1-d)
 //   M       rows (leading dims flattened) I, O     linear in / out features
 //   B       batch of matrices; a matmul is [M,K] x [K,Nc] -> [M,Nc]
-//   T       time steps                    Hd       GRU hidden size (gates are 3Hd: r, z, n)
+//   T       time steps                    Hd       GRU / LSTM hidden size (gates 3Hd: r, z, n / 4Hd: i, f, g, o)
 //   Q       number of quaternions         C        pooling channels
 //
 // Threading and determinism: OpenMP only over outer loops, each output element computed entirely by
@@ -146,6 +146,30 @@ void gru_forward_ref(real* out, real* cache, const real* inp, const real* h0, co
 void gru_backward_ref(real* dinp, real* dh0, real* dw_ih, real* dw_hh, real* db_ih, real* db_hh, const real* dout,
                       const real* out, const real* cache, const real* inp, const real* h0, const real* w_ih,
                       const real* w_hh, index_t N, index_t T, index_t I, index_t Hd);
+
+// ---- LSTM over a sequence (PyTorch semantics, gate order i, f, g, o; see core/ops.h) -----------------
+// out [N, T, Hd] hidden states; cache [N, T, 5Hd] = per step (i, f, g, o, c) for backward (nullptr in
+// inference); inp [N, T, I]; h0, c0 [N, Hd] or nullptr (zeros); w_ih [4Hd, I]; w_hh [4Hd, Hd];
+// b_ih, b_hh [4Hd] or nullptr; peep [3Hd] = (p_i, p_f, p_o) peephole weights or nullptr (none).
+// reverse: run t = T−1 … 0 (the backward half of a bidirectional layer); buffers stay indexed by t.
+// c_last [N, Hd] or nullptr: gets the cell state after the last step read.
+void lstm_forward(real* out, real* cache, const real* inp, const real* h0, const real* c0, const real* w_ih,
+                  const real* w_hh, const real* b_ih, const real* b_hh, const real* peep, index_t N, index_t T,
+                  index_t I, index_t Hd, bool reverse, real* c_last = nullptr);
+// Backward through time. dinp [N, T, I], dh0, dc0 [N, Hd], dw_ih [4Hd, I], dw_hh [4Hd, Hd],
+// db_ih, db_hh [4Hd], dpeep [3Hd] (each may be nullptr), dout [N, T, Hd]; out and cache as written by
+// lstm_forward.
+void lstm_backward(real* dinp, real* dh0, real* dc0, real* dw_ih, real* dw_hh, real* db_ih, real* db_hh,
+                   real* dpeep, const real* dout, const real* out, const real* cache, const real* inp, const real* h0,
+                   const real* c0, const real* w_ih, const real* w_hh, const real* peep, index_t N, index_t T,
+                   index_t I, index_t Hd, bool reverse);
+void lstm_forward_ref(real* out, real* cache, const real* inp, const real* h0, const real* c0, const real* w_ih,
+                      const real* w_hh, const real* b_ih, const real* b_hh, const real* peep, index_t N, index_t T,
+                      index_t I, index_t Hd, bool reverse, real* c_last = nullptr);
+void lstm_backward_ref(real* dinp, real* dh0, real* dc0, real* dw_ih, real* dw_hh, real* db_ih, real* db_hh,
+                       real* dpeep, const real* dout, const real* out, const real* cache, const real* inp,
+                       const real* h0, const real* c0, const real* w_ih, const real* w_hh, const real* peep,
+                       index_t N, index_t T, index_t I, index_t Hd, bool reverse);
 
 // ---- geodesic distance between rotations -------------------------------------------------------------
 // pred, target [Q, 4] (w, x, y, z). angle [Q] (may be nullptr) gets θ_q = 2·atan2(|v|, |w|) for

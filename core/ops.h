@@ -105,7 +105,7 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bia
 // x [N, C, H, W] -> [N, C, H/k, W/k] (floor), window k, stride = k unless given
 Tensor max_pool2d(const Tensor& x, int kernel, int stride = 0);
 
-// ---- recurrent (ops_gru.cpp) --------------------------------------------------------------------
+// ---- recurrent (ops_gru.cpp, ops_lstm.cpp) ------------------------------------------------------
 // One GRU layer over a sequence, batch-first, PyTorch semantics and gate order (r, z, n):
 //   r = σ(W_ir x + b_ir + W_hr h + b_hr), z = σ(W_iz x + b_iz + W_hz h + b_hz)
 //   n = tanh(W_in x + b_in + r ⊙ (W_hn h + b_hn)),  h' = (1 − z) ⊙ n + z ⊙ h
@@ -113,6 +113,20 @@ Tensor max_pool2d(const Tensor& x, int kernel, int stride = 0);
 // -> outputs [N, T, Hd] (the last step is the final hidden state).
 Tensor gru(const Tensor& x, const Tensor& h0, const Tensor& w_ih, const Tensor& w_hh, const Tensor& b_ih,
            const Tensor& b_hh);
+
+// One LSTM layer over a sequence, batch-first, PyTorch semantics and gate order (i, f, g, o), with
+// optional peephole connections (Graves; madmom's beat networks use them):
+//   i = σ(W_ii x + b_ii + W_hi h + b_hi + p_i ⊙ c), f = σ(W_if x + … + p_f ⊙ c), g = tanh(W_ig x + …)
+//   c' = f ⊙ c + i ⊙ g,  o = σ(W_io x + … + p_o ⊙ c'),  h' = o ⊙ tanh(c')
+// x [N, T, I], h0, c0 [N, Hd] or undefined (zeros), w_ih [4Hd, I], w_hh [4Hd, Hd], b_ih/b_hh [4Hd]
+// or undefined, peephole [3Hd] = (p_i, p_f, p_o) or undefined (none). reverse: the sequence is read
+// from t = T−1 down to 0 (the reverse direction of a bidirectional layer); output t is still the state
+// after reading x_t. -> outputs [N, T, Hd] (the last step read is the final hidden state).
+// c_n, if given, receives the final cell state [N, Hd] as values only: it carries no gradient (to carry
+// a sequence on in inference; gradients flow through the outputs).
+Tensor lstm(const Tensor& x, const Tensor& h0, const Tensor& c0, const Tensor& w_ih, const Tensor& w_hh,
+            const Tensor& b_ih, const Tensor& b_hh, const Tensor& peephole = Tensor(), bool reverse = false,
+            Tensor* c_n = nullptr);
 
 // ---- losses (ops_loss.cpp) ----------------------------------------------------------------------
 // logp [M, C] log-probabilities, targets[M] class ids; targets equal to ignore_index are masked out.
