@@ -1,0 +1,224 @@
+// madmom's beat activation on the engine (see madmom_beats.h): the manifest and .npy loading, the
+// multi-resolution input features and the ensemble.
+#include "audio/madmom_beats.h"
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "audio/filterbank.h"
+#include "core/autograd.h"
+#include "core/io.h"
+#include "core/npy.h"
+#include "core/ops.h"
+
+namespace choreo::audio {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& file, const std::string& problem) {
+  throw std::runtime_error(file + ": " + problem);
+}
+
+// Reads the .npy a manifest entry {"npy": FILE, "shape": [...]} names, checking it has `shape`.
+Tensor load_array(const std::string& dir, const std::string& manifest, const json& entry, const std::string& what,
+                  const Shape& shape) {
+  if (!entry.is_object() || !entry.contains("npy") || !entry["npy"].is_string())
+    fail(manifest, what + ": no \"npy\" file named");
+  const std::string path = (fs::path(dir) / entry["npy"].get<std::string>()).string();
+  Tensor t = read_npy(path);
+  if (t.shape() != shape) fail(path, "shape " + t.shape().str() + ", the network needs " + shape.str() + " for " + what);
+  return t;
+}
+
+// madmom's [in, out] weights as the engine's [out, in].
+Tensor transposed(const Tensor& w) { return transpose(w, 0, 1); }
+
+// One madmom LSTMLayer -> the engine's gate-stacked layout (i, f, g, o) = (input_gate, forget_gate,
+// cell, output_gate); madmom has one bias per gate, which becomes b_ih (b_hh is left out).
+LstmWeights load_lstm_layer(const std::string& dir, const std::string& manifest, const json& layer,
+                            const std::string& where, index_t in, index_t H) {
+  if (layer.value("type", "") != "LSTMLayer") fail(manifest, where + " is not an LSTMLayer");
+  if (layer.value("activation_fn", "") != "tanh") fail(manifest, where + ": activation_fn must be tanh");
+  std::vector<Tensor> w, r, b, p;
+  for (const char* g : {"input_gate", "forget_gate", "cell", "output_gate"}) {
+    const std::string gw = where + "." + g;
+    if (!layer.contains(g) || !layer[g].is_object()) fail(manifest, gw + " is missing");
+    const json& gate = layer[g];
+    const bool cell = std::string(g) == "cell";
+    if (gate.value("activation_fn", "") != (cell ? "tanh" : "sigmoid"))
+      fail(manifest, gw + ": activation_fn must be " + (cell ? "tanh" : "sigmoid"));
+    w.push_back(transposed(load_array(dir, manifest, gate["weights"], gw + ".weights", Shape{in, H})));
+    r.push_back(transposed(load_array(dir, manifest, gate["recurrent_weights"], gw + ".recurrent_weights", Shape{H, H})));
+    b.push_back(load_array(dir, manifest, gate["bias"], gw + ".bias", Shape{H}));
+    if (!cell) {
+      if (!gate.contains("peephole_weights") || gate["peephole_weights"].is_null())
+        fail(manifest, gw + ": no peephole_weights (the beat networks have them)");
+      p.push_back(load_array(dir, manifest, gate["peephole_weights"], gw + ".peephole_weights", Shape{H}));
+    }
+  }
+  LstmWeights L;
+  L.w_ih = concat(w, 0);
+  L.w_hh = concat(r, 0);
+  L.b_ih = concat(b, 0);
+  L.peephole = concat(p, 0);
+  return L;
+}
+
+}  // namespace
+
+std::string madmom_manifest_dir(const std::string& dir) {
+  std::error_code ec;
+  if (fs::is_regular_file(fs::path(dir) / "manifest.json", ec)) return dir;
+  if (fs::is_regular_file(fs::path(dir) / "npy" / "manifest.json", ec)) return (fs::path(dir) / "npy").string();
+  if (!fs::exists(dir, ec)) fail(dir, "no such folder (madmom's models: a copy of madmom_models with npy/manifest.json)");
+  fail(dir, "no manifest.json here or in npy/ (madmom's models converted to .npy with a manifest)");
+}
+
+BlstmNetwork load_madmom_blstm(const std::string& dir_in, const std::string& name) {
+  const std::string dir = madmom_manifest_dir(dir_in);
+  const std::string manifest = (fs::path(dir) / "manifest.json").string();
+  json m;
+  try {
+    m = json::parse(read_file(manifest));
+  } catch (const json::exception& e) {
+    fail(manifest, std::string("not valid JSON: ") + e.what());
+  }
+  if (!m.is_object() || !m.contains(name)) fail(manifest, "no network named '" + name + "'");
+  const json& net = m[name];
+  if (!net.contains("layers") || !net["layers"].is_array() || net["layers"].size() < 2)
+    fail(manifest, name + ": no layers");
+  const json& layers = net["layers"];
+  BlstmNetwork r;
+  index_t in = kMadmomBeatInputs, H = 0;
+  for (size_t l = 0; l + 1 < layers.size(); ++l) {
+    const std::string where = name + ".layers." + std::to_string(l);
+    const json& bl = layers[l];
+    if (bl.value("type", "") != "BidirectionalLayer") fail(manifest, where + " is not a BidirectionalLayer");
+    // The hidden size from the first gate's bias.
+    try {
+      H = bl.at("fwd_layer").at("cell").at("bias").at("shape").at(0).get<index_t>();
+    } catch (const json::exception&) {
+      fail(manifest, where + ": cannot read the layer's size");
+    }
+    if (H <= 0 || H > 4096) fail(manifest, where + ": absurd layer size " + std::to_string(H));
+    r.fwd.push_back(load_lstm_layer(dir, manifest, bl["fwd_layer"], where + ".fwd_layer", in, H));
+    r.bwd.push_back(load_lstm_layer(dir, manifest, bl["bwd_layer"], where + ".bwd_layer", in, H));
+    in = 2 * H;
+  }
+  const json& out = layers.back();
+  const std::string where = name + ".layers." + std::to_string(layers.size() - 1);
+  if (out.value("type", "") != "FeedForwardLayer" || out.value("activation_fn", "") != "sigmoid")
+    fail(manifest, where + " is not a sigmoid FeedForwardLayer");
+  r.out_w = transposed(load_array(dir, manifest, out["weights"], where + ".weights", Shape{in, 1}));
+  r.out_b = load_array(dir, manifest, out["bias"], where + ".bias", Shape{1});
+  return r;
+}
+
+std::vector<float> BlstmNetwork::run(const std::vector<float>& features, int frames) const {
+  NoGradGuard ng;
+  const index_t I = fwd.empty() ? 0 : fwd[0].w_ih.size(1);
+  if (index_t(features.size()) != index_t(frames) * I)
+    throw std::invalid_argument("BlstmNetwork: features hold " + std::to_string(features.size()) + " values, need " +
+                                std::to_string(frames) + " x " + std::to_string(I));
+  Tensor h = Tensor::empty({1, frames, I});
+  std::copy(features.begin(), features.end(), h.data());
+  for (size_t l = 0; l < fwd.size(); ++l) {
+    const LstmWeights &f = fwd[l], &b = bwd[l];
+    Tensor of = lstm(h, Tensor(), Tensor(), f.w_ih, f.w_hh, f.b_ih, Tensor(), f.peephole, false);
+    Tensor ob = lstm(h, Tensor(), Tensor(), b.w_ih, b.w_hh, b.b_ih, Tensor(), b.peephole, true);
+    h = concat({of, ob}, 2);
+  }
+  Tensor y = sigmoid(linear(h, out_w, out_b));  // [1, T, 1]
+  return std::vector<float>(y.data(), y.data() + frames);
+}
+
+std::vector<float> madmom_beat_input(const float* x, size_t n, int sample_rate, int* frames_out) {
+  constexpr int kFps = 100;
+  const int T = num_frames(n, sample_rate, kFps);
+  // madmom windows 16-bit samples v with hann / 32767; choreo's samples are v / 32768.
+  const float scale = 32768.f / 32767.f;
+  struct Resolution {
+    std::vector<float> spec;  // [T][bands] log10(1 + filterbank)
+    int bands = 0, diff_frames = 1;
+  };
+  std::vector<Resolution> res;
+  const int frame_sizes[3] = {1024, 2048, 4096}, bands_per_octave[3] = {6, 6, 6};
+  for (int k = 0; k < 3; ++k) {
+    const int frame_size = frame_sizes[k];
+    FilterbankOptions fo;
+    fo.bands_per_octave = bands_per_octave[k];
+    fo.fmin = 30.0;
+    fo.fmax = 17000.0;
+    fo.normalise = true;
+    const LogFilterbank fb(frame_size / 2, double(sample_rate) / frame_size, fo);
+    Resolution r;
+    r.bands = fb.bands();
+    r.spec.assign(size_t(T) * size_t(r.bands), 0.f);  // skipped (all-zero) frames: log10(1 + 0) = 0
+    for_each_stft_frame(x, n, sample_rate, frame_size, kFps, [&](int k, const float* mag) {
+      fb.apply_frame(mag, &r.spec[size_t(k) * size_t(r.bands)], true, scale, 1.f);
+    });
+    // madmom's diff_frames: half the window minus the first sample where the window exceeds half its
+    // maximum, in hops, rounded, at least 1.
+    int first = 0;
+    for (int i = 0; i < frame_size; ++i)
+      if (0.5 - 0.5 * std::cos(2 * M_PI * i / (frame_size - 1)) > 0.5) {
+        first = i;
+        break;
+      }
+    const double hop = double(sample_rate) / kFps;
+    r.diff_frames = std::max(1, int(std::lround((frame_size / 2 - first) / hop)));
+    res.push_back(std::move(r));
+  }
+  int width = 0;
+  for (const Resolution& r : res) width += 2 * r.bands;
+  if (width != kMadmomBeatInputs)
+    throw std::logic_error("madmom_beat_input: " + std::to_string(width) + " features per frame, madmom's networks take " +
+                           std::to_string(kMadmomBeatInputs));
+  std::vector<float> out(size_t(T) * size_t(width));
+  for (int t = 0; t < T; ++t) {
+    float* row = &out[size_t(t) * size_t(width)];
+    for (const Resolution& r : res) {
+      const float* cur = &r.spec[size_t(t) * size_t(r.bands)];
+      const float* prev = t >= r.diff_frames ? &r.spec[size_t(t - r.diff_frames) * size_t(r.bands)] : nullptr;
+      for (int b = 0; b < r.bands; ++b) row[b] = cur[b];
+      for (int b = 0; b < r.bands; ++b) row[r.bands + b] = prev ? std::max(0.f, cur[b] - prev[b]) : 0.f;
+      row += 2 * r.bands;
+    }
+  }
+  if (frames_out) *frames_out = T;
+  return out;
+}
+
+DbnBeatOptions madmom_dbn_options() {
+  DbnBeatOptions o;
+  o.threshold = 0;
+  o.activation_floor = 0;
+  o.prior_bpm = 0;
+  return o;
+}
+
+MadmomBeatActivation::MadmomBeatActivation(const std::string& models_dir) {
+  for (int k = 1; k <= 8; ++k) nets_.push_back(load_madmom_blstm(models_dir, "beats_blstm_" + std::to_string(k)));
+}
+
+std::vector<float> MadmomBeatActivation::activation(const std::vector<float>& features, int frames) const {
+  std::vector<float> sum(size_t(frames), 0.f);
+  for (const BlstmNetwork& net : nets_) {
+    const std::vector<float> y = net.run(features, frames);
+    for (size_t t = 0; t < sum.size(); ++t) sum[t] += y[t];
+  }
+  for (float& v : sum) v /= float(nets_.size());
+  return sum;
+}
+
+std::vector<float> MadmomBeatActivation::compute(SpectrumCache& cache) const {
+  int T = 0;
+  const std::vector<float> in = madmom_beat_input(cache.samples(), cache.size(), cache.sample_rate(), &T);
+  return activation(in, T);
+}
+
+}  // namespace choreo::audio
