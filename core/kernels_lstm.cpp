@@ -12,6 +12,7 @@
 // Steps: step s runs at time t = s (forward) or t = T−1−s (reverse); its "previous" state is the
 // one at the step before it in that order. Every buffer indexed by time is indexed by t, so a reversed
 // layer's outputs line up with its inputs.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -51,6 +52,32 @@ void lstm_gates(const real* __restrict a, const real* __restrict b, const real* 
   }
 }
 
+// The recurrent product gh [N, 4Hd] = h [N, Hd] · W_hhᵀ (+ b_hh). One or a few sequences make a
+// product far too small for a GEMM call to pay off (madmom's networks: 1 × 25 × 100 per step), so
+// below a size it runs as a plain loop over wT = W_hhᵀ [Hd, 4Hd] that vectorises over the 4Hd outputs.
+// Either way each output sums in an order fixed by the sizes alone.
+constexpr index_t kRecurrentLoopMax = index_t(1) << 16;  // N · 4Hd · Hd
+bool recurrent_by_loop(index_t N, index_t Hd) { return N * 4 * Hd * Hd <= kRecurrentLoopMax; }
+
+void recurrent_product(real* __restrict gh, const real* __restrict h, const real* w_hh, const real* __restrict wT,
+                       const real* b_hh, index_t N, index_t Hd) {
+  const index_t G = 4 * Hd;
+  if (!wT) {
+    linear_forward(gh, h, w_hh, b_hh, N, Hd, G);
+    return;
+  }
+  for (index_t n = 0; n < N; ++n) {
+    real* __restrict o = gh + n * G;
+    if (b_hh) std::memcpy(o, b_hh, static_cast<size_t>(G) * sizeof(real));
+    else std::fill(o, o + G, real(0));
+    for (index_t k = 0; k < Hd; ++k) {
+      const real hk = h[n * Hd + k];
+      const real* __restrict w = wT + k * G;
+      for (index_t g = 0; g < G; ++g) o[g] += w[g] * hk;
+    }
+  }
+}
+
 template <bool Keep>
 void lstm_gates_dispatch(bool peep, const real* a, const real* b, const real* p, real* h, real* c, real* o,
                          real* cache, index_t Hd) {
@@ -72,9 +99,12 @@ void lstm_forward(real* out, real* cache, const real* inp, const real* h0, const
   else h.zero();
   if (c0) std::memcpy(c.data(), c0, static_cast<size_t>(N * Hd) * sizeof(real));
   else c.zero();
+  Buffer wT(recurrent_by_loop(N, Hd) ? Hd * G : 0);  // [Hd, 4Hd] W_hhᵀ for the small-product loop
+  for (index_t g = 0; g < (wT.size() ? G : 0); ++g)
+    for (index_t k = 0; k < Hd; ++k) wT.data()[k * G + g] = w_hh[g * Hd + k];
   for (index_t s = 0; s < T; ++s) {
     const index_t t = reverse ? T - 1 - s : s;
-    linear_forward(gh.data(), h.data(), w_hh, b_hh, N, Hd, G);
+    recurrent_product(gh.data(), h.data(), w_hh, wT.size() ? wT.data() : nullptr, b_hh, N, Hd);
     detail::parallel_for(N > 1 && N * Hd > 4096, N, [&](index_t n) {
       const real* a = gi.data() + (n * T + t) * G;
       const real* b = gh.data() + n * G;
