@@ -31,7 +31,7 @@ Tensor randn(const Shape& s, Generator& g) {
 }
 }  // namespace
 
-TEST_CASE("LSTM: PyTorch parameter names, shapes and order; peepholes and reverse directions", "[nn]") {
+TEST_CASE("LSTM: PyTorch parameter names, shapes and order with peepholes and reverse directions", "[nn]") {
   Generator gen(3);
   LSTM m(LSTMOptions(5, 4).num_layers(2).bidirectional(true).peephole(true), gen);
   auto named = m.named_parameters();
@@ -67,7 +67,7 @@ TEST_CASE("LSTM: a reverse direction is the forward op on the time-reversed sequ
   CHECK(max_abs_diff(rev, lstm(x, h0, c0, w_ih, w_hh, b, b, p, false)) > 1e-3);
 }
 
-TEST_CASE("LSTM: stacked bidirectional module = the op called layer by layer; h_n, c_n continue a sequence",
+TEST_CASE("LSTM: a stacked bidirectional module is the op called layer by layer and h_n with c_n continue a sequence",
           "[nn]") {
   Generator gen(7);
   LSTM m(LSTMOptions(3, 4).num_layers(2).bidirectional(true).peephole(true), gen);
