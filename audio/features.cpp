@@ -7,6 +7,7 @@
 #include <ctime>
 
 #include "audio/decode.h"
+#include "audio/madmom_onsets.h"
 
 namespace choreo::audio {
 namespace {
@@ -47,11 +48,18 @@ SongFeatures extract_features(const std::vector<float>& x, const FeatureOptions&
     fallback = default_beat_activation();
     ba = fallback.get();
   }
-  want_superflux(cache, opt.superflux);  // both activations' spectrograms from shared STFT passes
-  ba->want(cache);
-  f.onset_act = superflux_activation(cache, opt.superflux);  // runs the 2048-sample STFT pass
-  timer.step("stft 2048 + superflux");
-  f.onsets = pick_onsets(f.onset_act, kFeatureFps, opt.peaks);
+  if (opt.madmom_onsets) {
+    ba->want(cache);
+    f.onset_act = opt.madmom_onsets->compute(x.data(), x.size(), kAnalysisRate);
+    f.onsets = madmom_onset_peaks(f.onset_act, kFeatureFps);
+    timer.step("madmom onsets");
+  } else {
+    want_superflux(cache, opt.superflux);  // both activations' spectrograms from shared STFT passes
+    ba->want(cache);
+    f.onset_act = superflux_activation(cache, opt.superflux);  // runs the 2048-sample STFT pass
+    timer.step("stft 2048 + superflux");
+    f.onsets = pick_onsets(f.onset_act, kFeatureFps, opt.peaks);
+  }
   f.beat_activation_name = ba->name();
   f.beat_act = ba->compute(cache);
   f.beat_act.resize(size_t(f.frames), 0.f);

@@ -15,6 +15,8 @@
 
 namespace choreo::audio {
 
+class MadmomOnsetActivation;
+
 constexpr int kFeatureFps = 100;
 constexpr int kChromaFps = 10;
 constexpr int kModelChannels = 14;
@@ -41,6 +43,9 @@ struct FeatureOptions {
   GlobalTempoOptions global_tempo;
   ChromaOptions chroma;
   const BeatActivation* beat_activation = nullptr;  // nullptr: the weight-free default
+  // madmom's neural onset detector (madmom_onsets.h) for the onset activation and the onsets;
+  // nullptr: SuperFlux and its peak picking.
+  const MadmomOnsetActivation* madmom_onsets = nullptr;
 };
 
 struct SongFeatures {

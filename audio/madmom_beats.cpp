@@ -68,6 +68,34 @@ LstmWeights load_lstm_layer(const std::string& dir, const std::string& manifest,
   return L;
 }
 
+// One madmom RecurrentLayer (tanh units): weights [in, H], recurrent_weights [H, H], bias [H].
+LstmWeights load_rnn_layer(const std::string& dir, const std::string& manifest, const json& layer,
+                           const std::string& where, index_t in, index_t H) {
+  if (layer.value("type", "") != "RecurrentLayer") fail(manifest, where + " is not a RecurrentLayer");
+  if (layer.value("activation_fn", "") != "tanh") fail(manifest, where + ": activation_fn must be tanh");
+  LstmWeights L;
+  L.w_ih = transposed(load_array(dir, manifest, layer["weights"], where + ".weights", Shape{in, H}));
+  L.w_hh = transposed(load_array(dir, manifest, layer["recurrent_weights"], where + ".recurrent_weights", Shape{H, H}));
+  L.b_ih = load_array(dir, manifest, layer["bias"], where + ".bias", Shape{H});
+  return L;
+}
+
+// h_t = tanh(W_ih x_t + b + W_hh h_{t−1}) over x [1, T, I], read backwards if `reverse`: the input
+// projection is one linear op, the recurrence one linear and one tanh op per step.
+Tensor tanh_rnn(const Tensor& x, const LstmWeights& L, bool reverse) {
+  const index_t T = x.size(1), H = L.w_hh.size(0);
+  Tensor gi = reshape(linear(x, L.w_ih, L.b_ih), {T, H});
+  std::vector<Tensor> out(static_cast<size_t>(T));
+  Tensor h;
+  for (index_t s = 0; s < T; ++s) {
+    const index_t t = reverse ? T - 1 - s : s;
+    Tensor a = slice(gi, 0, t, t + 1);
+    h = choreo::tanh(h.defined() ? add(a, linear(h, L.w_hh, Tensor())) : a);
+    out[static_cast<size_t>(t)] = h;
+  }
+  return reshape(concat(out, 0), {1, T, H});
+}
+
 }  // namespace
 
 std::string madmom_manifest_dir(const std::string& dir) {
@@ -98,15 +126,21 @@ BlstmNetwork load_madmom_blstm(const std::string& dir_in, const std::string& nam
     const std::string where = name + ".layers." + std::to_string(l);
     const json& bl = layers[l];
     if (bl.value("type", "") != "BidirectionalLayer") fail(manifest, where + " is not a BidirectionalLayer");
-    // The hidden size from the first gate's bias.
+    // LSTM (the beat networks) or tanh RNN (the onset networks), all layers alike; the hidden size
+    // from the cell's (or the layer's) bias.
+    const bool lstm_layer = bl.contains("fwd_layer") && bl["fwd_layer"].value("type", "") == "LSTMLayer";
+    if (l == 0) r.lstm = lstm_layer;
+    else if (lstm_layer != r.lstm) fail(manifest, where + ": mixes LSTM and plain recurrent layers");
     try {
-      H = bl.at("fwd_layer").at("cell").at("bias").at("shape").at(0).get<index_t>();
+      const json& b = lstm_layer ? bl.at("fwd_layer").at("cell").at("bias") : bl.at("fwd_layer").at("bias");
+      H = b.at("shape").at(0).get<index_t>();
     } catch (const json::exception&) {
       fail(manifest, where + ": cannot read the layer's size");
     }
     if (H <= 0 || H > 4096) fail(manifest, where + ": absurd layer size " + std::to_string(H));
-    r.fwd.push_back(load_lstm_layer(dir, manifest, bl["fwd_layer"], where + ".fwd_layer", in, H));
-    r.bwd.push_back(load_lstm_layer(dir, manifest, bl["bwd_layer"], where + ".bwd_layer", in, H));
+    auto load = lstm_layer ? load_lstm_layer : load_rnn_layer;
+    r.fwd.push_back(load(dir, manifest, bl["fwd_layer"], where + ".fwd_layer", in, H));
+    r.bwd.push_back(load(dir, manifest, bl["bwd_layer"], where + ".bwd_layer", in, H));
     in = 2 * H;
   }
   const json& out = layers.back();
@@ -128,15 +162,20 @@ std::vector<float> BlstmNetwork::run(const std::vector<float>& features, int fra
   std::copy(features.begin(), features.end(), h.data());
   for (size_t l = 0; l < fwd.size(); ++l) {
     const LstmWeights &f = fwd[l], &b = bwd[l];
-    Tensor of = lstm(h, Tensor(), Tensor(), f.w_ih, f.w_hh, f.b_ih, Tensor(), f.peephole, false);
-    Tensor ob = lstm(h, Tensor(), Tensor(), b.w_ih, b.w_hh, b.b_ih, Tensor(), b.peephole, true);
-    h = concat({of, ob}, 2);
+    if (lstm) {
+      Tensor of = choreo::lstm(h, Tensor(), Tensor(), f.w_ih, f.w_hh, f.b_ih, Tensor(), f.peephole, false);
+      Tensor ob = choreo::lstm(h, Tensor(), Tensor(), b.w_ih, b.w_hh, b.b_ih, Tensor(), b.peephole, true);
+      h = concat({of, ob}, 2);
+    } else {
+      h = concat({tanh_rnn(h, f, false), tanh_rnn(h, b, true)}, 2);
+    }
   }
   Tensor y = sigmoid(linear(h, out_w, out_b));  // [1, T, 1]
   return std::vector<float>(y.data(), y.data() + frames);
 }
 
-std::vector<float> madmom_beat_input(const float* x, size_t n, int sample_rate, int* frames_out) {
+std::vector<float> madmom_multires_input(const float* x, size_t n, int sample_rate, float log_mul, double diff_ratio,
+                                         int* frames_out) {
   constexpr int kFps = 100;
   const int T = num_frames(n, sample_rate, kFps);
   // madmom windows 16-bit samples v with hann / 32767; choreo's samples are v / 32768.
@@ -159,13 +198,13 @@ std::vector<float> madmom_beat_input(const float* x, size_t n, int sample_rate, 
     r.bands = fb.bands();
     r.spec.assign(size_t(T) * size_t(r.bands), 0.f);  // skipped (all-zero) frames: log10(1 + 0) = 0
     for_each_stft_frame(x, n, sample_rate, frame_size, kFps, [&](int k, const float* mag) {
-      fb.apply_frame(mag, &r.spec[size_t(k) * size_t(r.bands)], true, scale, 1.f);
+      fb.apply_frame(mag, &r.spec[size_t(k) * size_t(r.bands)], true, log_mul * scale, 1.f);
     });
-    // madmom's diff_frames: half the window minus the first sample where the window exceeds half its
-    // maximum, in hops, rounded, at least 1.
+    // madmom's diff_frames: half the window minus the first sample where the window exceeds
+    // diff_ratio of its maximum, in hops, rounded, at least 1.
     int first = 0;
     for (int i = 0; i < frame_size; ++i)
-      if (0.5 - 0.5 * std::cos(2 * M_PI * i / (frame_size - 1)) > 0.5) {
+      if (0.5 - 0.5 * std::cos(2 * M_PI * i / (frame_size - 1)) > diff_ratio) {
         first = i;
         break;
       }
@@ -176,8 +215,8 @@ std::vector<float> madmom_beat_input(const float* x, size_t n, int sample_rate, 
   int width = 0;
   for (const Resolution& r : res) width += 2 * r.bands;
   if (width != kMadmomBeatInputs)
-    throw std::logic_error("madmom_beat_input: " + std::to_string(width) + " features per frame, madmom's networks take " +
-                           std::to_string(kMadmomBeatInputs));
+    throw std::logic_error("madmom_multires_input: " + std::to_string(width) +
+                           " features per frame, madmom's networks take " + std::to_string(kMadmomBeatInputs));
   std::vector<float> out(size_t(T) * size_t(width));
   for (int t = 0; t < T; ++t) {
     float* row = &out[size_t(t) * size_t(width)];
@@ -191,6 +230,10 @@ std::vector<float> madmom_beat_input(const float* x, size_t n, int sample_rate, 
   }
   if (frames_out) *frames_out = T;
   return out;
+}
+
+std::vector<float> madmom_beat_input(const float* x, size_t n, int sample_rate, int* frames) {
+  return madmom_multires_input(x, n, sample_rate, 1.f, 0.5, frames);
 }
 
 DbnBeatOptions madmom_dbn_options() {

@@ -21,12 +21,14 @@
 
 namespace choreo::audio {
 
-// One direction of one LSTM layer in the engine's layout (core/ops.h, lstm).
+// One direction of one LSTM layer in the engine's layout (core/ops.h, lstm); for a plain tanh
+// recurrent layer (the onset networks) the same fields hold [H, I], [H, H], [H] and no peephole.
 struct LstmWeights {
   Tensor w_ih, w_hh, b_ih, peephole;  // [4H, I], [4H, H], [4H], [3H]
 };
-// A madmom NeuralNetwork of bidirectional LSTM layers and one dense sigmoid output layer.
+// A madmom NeuralNetwork of bidirectional LSTM (or tanh RNN) layers and one dense sigmoid output layer.
 struct BlstmNetwork {
+  bool lstm = true;                   // false: tanh RNN layers
   std::vector<LstmWeights> fwd, bwd;  // [layers]
   Tensor out_w, out_b;                // [O, 2H], [O]
   // features [T][I] -> [T] (O = 1) network output.
@@ -43,6 +45,10 @@ BlstmNetwork load_madmom_blstm(const std::string& dir, const std::string& name);
 
 // [T][266] madmom's beat network input for x [n] mono at sample_rate (44100), T = ceil(n / 441).
 std::vector<float> madmom_beat_input(const float* x, size_t n, int sample_rate, int* frames);
+// The same layout with log10(log_mul · x + 1) and the difference lag from diff_ratio (the beat
+// input is log_mul 1, diff_ratio 0.5; madmom's onset detector uses 5 and 0.25).
+std::vector<float> madmom_multires_input(const float* x, size_t n, int sample_rate, float log_mul, double diff_ratio,
+                                         int* frames);
 constexpr int kMadmomBeatInputs = 266;
 
 // madmom's DBNBeatTrackingProcessor defaults: 55–215 bpm, lambda 100, observation lambda 16, no

@@ -7,6 +7,7 @@
 
 #include "audio/decode.h"
 #include "audio/madmom_beats.h"
+#include "audio/madmom_onsets.h"
 #include "audio/times_io.h"
 #include "core/npy.h"
 #include "tests/support/shared_data.h"
@@ -113,4 +114,19 @@ TEST_CASE("madmom: the BLSTM ensemble + madmom's DBN reproduce madmom's stored b
   INFO("beats: " << got);
   REQUIRE(beats.size() == madmom.size());
   for (size_t i = 0; i < beats.size(); ++i) CHECK(beats[i] == Approx(madmom[i]).margin(1e-9));
+}
+
+TEST_CASE("madmom: the BRNN onset ensemble + OnsetDetector's peak picking reproduce madmom's stored onsets on "
+          "its sample clip (real data, madmom's weights)") {
+  const MadmomOnsetActivation act(models_dir());
+  const Audio a = load_audio(choreo::test::shared_path("madmom_tests/sample.wav"));
+  const std::vector<float> activation = act.compute(a.samples.data(), a.samples.size(), kAnalysisRate);
+  REQUIRE(activation.size() == size_t(num_frames(a.samples.size(), kAnalysisRate, 100)));
+  const std::vector<double> onsets = madmom_onset_peaks(activation);
+  const auto madmom = read_times(choreo::test::shared_path("madmom_tests/sample.onset_detector.txt"));
+  std::string got;
+  for (double o : onsets) got += std::to_string(o) + " ";
+  INFO("onsets: " << got);
+  REQUIRE(onsets.size() == madmom.size());
+  for (size_t i = 0; i < onsets.size(); ++i) CHECK(onsets[i] == Approx(madmom[i]).margin(1e-9));
 }
