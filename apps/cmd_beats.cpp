@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "apps/activation_args.h"
 #include "apps/cli.h"
 #include "audio/decode.h"
 #include "audio/features.h"
@@ -22,8 +23,10 @@ int run_beats(const std::vector<std::string>& argv) {
                               "(instead of --min/--max-bpm)")
       .flag("--tempo", "print the tempo (bpm) on stderr too")
       .flag("--strict", "treat a truncated file as an error");
+  choreo::cli::add_activation_options(args);
   if (!args.parse(argv)) return 0;
   FeatureOptions opt;
+  const auto activation = choreo::cli::apply_activation_options(args, opt);
   opt.dbn.min_bpm = args.get_double("--min-bpm", 20, 400);
   opt.dbn.max_bpm = args.get_double("--max-bpm", 20, 400);
   if (args.has("--style")) {

@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "apps/activation_args.h"
 #include "apps/cli.h"
 #include "audio/decode.h"
 #include "audio/feature_files.h"
@@ -54,8 +55,10 @@ int run_features(const std::vector<std::string>& argv) {
       .flag("--strict", "treat a truncated file as an error (default: warn and analyse the decodable part)")
       .option("--style", "S", "track the beats in the tempo range of this dance: C, R, T, W, or auto for any of them")
       .flag("--quiet", "no progress on stderr");
+  choreo::cli::add_activation_options(args);
   if (!args.parse(argv)) return 0;
   FeatureOptions fopt;
+  const auto activation = choreo::cli::apply_activation_options(args, fopt);
   if (args.has("--style")) {
     try {
       use_style_tempo(fopt.dbn, args.get("--style"));
