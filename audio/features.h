@@ -2,7 +2,7 @@
 //
 // Dims: T = ceil(n * 100 / 44100) frames at 100 fps; T10 = ceil(n * 10 / 44100) chroma frames.
 // The model input is [T][14]: chroma (held: frame t uses chroma frame floor(t / 10)), then the beat
-// activation, then the onset (SuperFlux) activation.
+// activation, then the onset activation (SuperFlux, or madmom's neural detector with --activations madmom).
 #pragma once
 #include <string>
 #include <vector>
