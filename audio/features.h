@@ -2,7 +2,7 @@
 //
 // Dims: T = ceil(n * 100 / 44100) frames at 100 fps; T10 = ceil(n * 10 / 44100) chroma frames.
 // The model input is [T][14]: chroma (held: frame t uses chroma frame floor(t / 10)), then the beat
-// activation, then the onset (SuperFlux) activation.
+// activation, then the onset activation (SuperFlux, or madmom's neural detector with --activations madmom).
 #pragma once
 #include <string>
 #include <vector>
@@ -14,6 +14,8 @@
 #include "audio/tempo_estimate.h"
 
 namespace choreo::audio {
+
+class MadmomOnsetActivation;
 
 constexpr int kFeatureFps = 100;
 constexpr int kChromaFps = 10;
@@ -41,6 +43,9 @@ struct FeatureOptions {
   GlobalTempoOptions global_tempo;
   ChromaOptions chroma;
   const BeatActivation* beat_activation = nullptr;  // nullptr: the weight-free default
+  // madmom's neural onset detector (madmom_onsets.h) for the onset activation and the onsets;
+  // nullptr: SuperFlux and its peak picking.
+  const MadmomOnsetActivation* madmom_onsets = nullptr;
 };
 
 struct SongFeatures {
