@@ -44,7 +44,7 @@ TEST_CASE("times files: every malformed line is an error naming file and line") 
   fs::remove_all(dir);
 }
 
-TEST_CASE("times files: decimal forms and madmom's beat numbers read; empty files only when allowed") {
+TEST_CASE("times files: decimal forms and madmom's beat numbers read, empty files only when allowed") {
   const std::string dir = choreo::test::make_temp_dir("timesok");
   choreo::write_file_atomic(dir + "/a.txt", "0\n.25\n5e-1\n1.5E0 \r\n2\t3\n  3.25  \n");
   CHECK(read_times(dir + "/a.txt") == std::vector<double>{0, 0.25, 0.5, 1.5, 2, 3.25});

@@ -83,7 +83,7 @@ TEST_CASE("ops: broadcasting add/mul/div match explicit loops", "[ops]") {
       }
 }
 
-TEST_CASE("ops: no_grad records nothing; the graph is freed after backward", "[ops][autograd]") {
+TEST_CASE("ops: no_grad records nothing, the graph is freed after backward", "[ops][autograd]") {
   Tensor x = randn_t({2, 3, 8, 8}, gen(), 1, true), w = randn_t({4, 3, 3, 3}, gen(), 1, true);
   const long before = live_nodes();
   {
@@ -223,7 +223,7 @@ TEST_CASE("ops: nll_loss with every row masked is 0 with a zero gradient", "[ops
   for (index_t i = 0; i < 12; ++i) CHECK(lp.grad()[i] == 0);
 }
 
-TEST_CASE("ops: l1 gradient is 0 where pred equals target; relu and abs are 0 at 0", "[ops]") {
+TEST_CASE("ops: l1 gradient is 0 where pred equals target, relu and abs are 0 at 0", "[ops]") {
   Tensor p = Tensor::from({3}, {1, 2, 3}, true), t = Tensor::from({3}, {1, 0, 5});
   l1_loss(p, t).backward();
   CHECK(p.grad()[0] == 0);

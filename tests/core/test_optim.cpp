@@ -39,7 +39,7 @@ TEST_CASE("optim: SGD with momentum, dampening and nesterov matches the hand-com
   CHECK_THROWS_AS(SGD({u}, SGDOptions{-1.0}), std::invalid_argument);
 }
 
-TEST_CASE("optim: Adam's first steps follow the bias-corrected formula; amsgrad keeps the max", "[optim]") {
+TEST_CASE("optim: Adam's first steps follow the bias-corrected formula, amsgrad keeps the max", "[optim]") {
   Tensor w = Tensor::from({1}, {2.0f}, true);
   Adam opt({w}, AdamOptions{});
   CHECK(opt.lr() == 1e-3);
@@ -106,7 +106,7 @@ TEST_CASE("optim: a parameter without a gradient is skipped and its step does no
   CHECK(js.find("\"step\":0") != std::string::npos);
 }
 
-TEST_CASE("optim: exported state resumes bit-identically; mismatches are clear errors", "[optim]") {
+TEST_CASE("optim: exported state resumes bit-identically, mismatches are clear errors", "[optim]") {
   std::string dir = test::make_temp_dir("optim");
   auto make = [] { return Tensor::from({3}, {1.0f, -0.5f, 2.0f}, true); };
   Tensor w1 = make();

@@ -103,7 +103,7 @@ TEST_CASE("c3d: NaN coordinates are an error naming the marker and frame") {
   CHECK_THROWS_WITH(parse(write_synth_c3d(s)), Catch::Contains("subj:A") && Catch::Contains("frame 2"));
 }
 
-TEST_CASE("markers: a missing label is named; a marker never seen is named") {
+TEST_CASE("markers: a missing label is named, a marker never seen is named") {
   SynthC3d s = full_marker_set(4);
   s.labels[LKNE] = "vsk:XXXX";  // no stand-in for a knee or an ankle marker
   s.labels[RANK] = "vsk:YYYY";
