@@ -11,9 +11,11 @@
 #include "apps/method/choreography.h"
 #include "motion/cau_library.h"
 #include "tests/support/shared_data.h"
+#include "tests/support/error_of.h"
 
 namespace fs = std::filesystem;
 using namespace choreo::method;
+using choreo::test::error_of;
 using choreo::test::make_temp_dir;
 using choreo::test::shared_path;
 
@@ -39,17 +41,6 @@ std::string crlf(const std::string& lf) {
   return out;
 }
 
-// The error of `f()`, which must throw.
-template <class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  FAIL("no error was raised");
-  return "";
-}
 
 // One dance of C.json with the given start/end and movement list.
 std::string dance_json(const std::string& start, const std::string& end, const std::string& moves, const std::string& durations) {

@@ -13,23 +13,14 @@
 #include "core/rng.h"
 #include "core/safetensors.h"
 #include "tests/support/shared_data.h"
+#include "tests/support/error_of.h"
 
 using namespace choreo;
 using namespace choreo::method;
+using choreo::test::error_of;
 
 namespace {
 
-// The message of `f()`, which must throw.
-template <class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  FAIL("no error was raised");
-  return "";
-}
 
 // Rewrites the metadata entry `key` of the safetensors file at `path`.
 void set_metadata(const std::string& path, const std::string& key, const std::string& value) {
