@@ -100,9 +100,10 @@ TEST_CASE("eval-inpaint features: invariant to where the dancer stands and faces
   CHECK(c.trained_on == std::vector<std::string>{"a", "b"});
   CHECK(c.steps == 20);
   CHECK_THROWS_WITH(load_motion_features(dir + "/none.safetensors"), Catch::Contains("none.safetensors: no such file"));
-  // A real motion scores a low FID against itself.
+  // A real motion scores a low FID against itself (the matrix square root leaves a few 1e-9 of
+  // rounding, more in a Debug build; FIDs here are of order 1-20).
   const GaussianStats ref = reference_stats(a, {train[0]});
-  CHECK(frechet_distance(ref, ref) == Approx(0).margin(1e-9));
+  CHECK(frechet_distance(ref, ref) == Approx(0).margin(1e-6));
 }
 
 TEST_CASE("eval-inpaint nets: copies at another window give the same output at 192, run at every window", "[method]") {
