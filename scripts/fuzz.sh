@@ -1,24 +1,82 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer + ASan targets for the C3D and BVH readers in build-fuzz (clang) and runs
-# each briefly from a small synthetic seed corpus. FUZZ_SECONDS (default 60) is split between the
-# targets. Exits non-zero if a fuzzer finds a crash (the reproducer is left in build-fuzz/crashes).
+# Builds the libFuzzer + ASan + UBSan targets of tests/fuzz (one per parser, clang) outside the
+# source tree and runs each from a small synthetic seed corpus, one target at a time.
+#
+#   bash scripts/fuzz.sh                  # FUZZ_SECONDS (default 60) split between all targets
+#   bash scripts/fuzz.sh --minutes 10     # each target for 10 minutes
+#   bash scripts/fuzz.sh --only bvh       # one target (repeatable; with either of the above)
+#   bash scripts/fuzz.sh --list           # the target names
+#
+# The build, the corpora (kept between runs) and any crash reproducers live in FUZZ_BUILD
+# (default ${TMPDIR:-/tmp}/choreo-fuzz). Prints per target the inputs executed; exits non-zero if
+# any target finds a crash, leak, hang or sanitizer report (the reproducer's path is printed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-SECONDS_TOTAL="${FUZZ_SECONDS:-60}"
-PER=$(( SECONDS_TOTAL / 2 ))
-[ "$PER" -ge 1 ] || PER=1
 
-cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCHOREO_FUZZ=ON -DCHOREO_OPENMP=OFF >/dev/null
-cmake --build build-fuzz -j2 --target fuzz_c3d fuzz_bvh fuzz_seeds
-
-work=build-fuzz/run
-rm -rf "$work"
-mkdir -p "$work/c3d" "$work/bvh" build-fuzz/crashes
-build-fuzz/tests/fuzz/fuzz_seeds "$work/c3d" "$work/bvh"
-for t in c3d bvh; do
-  echo "== fuzz_$t for ${PER}s"
-  ASAN_OPTIONS=detect_leaks=1 build-fuzz/tests/fuzz/fuzz_$t "$work/$t" -max_total_time="$PER" -max_len=65536 -timeout=10 \
-    -rss_limit_mb=2048 -artifact_prefix=build-fuzz/crashes/$t- -print_final_stats=1 2>&1 | tail -n 12
+ALL="c3d bvh safetensors checkpoint stage1_weights stage2_weights motion_pack choreography intervals_cau \
+intervals_corpus times cau_list audio feature_cache"
+BUILD="${FUZZ_BUILD:-${TMPDIR:-/tmp}/choreo-fuzz}"
+MINUTES=""
+ONLY=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --minutes) MINUTES="${2:?--minutes needs a number}"; shift 2 ;;
+    --only) ONLY+=("${2:?--only needs a target name}"); shift 2 ;;
+    --list) echo "$ALL"; exit 0 ;;
+    *) echo "fuzz.sh: unknown argument '$1' (use --minutes N, --only NAME, --list)" >&2; exit 2 ;;
+  esac
 done
+if [ -n "$MINUTES" ] && ! [[ "$MINUTES" =~ ^[0-9]+$ && "$MINUTES" -ge 1 ]]; then
+  echo "fuzz.sh: --minutes wants a whole number >= 1, not '$MINUTES'" >&2
+  exit 2
+fi
+TARGETS="${ONLY[*]:-$ALL}"
+for t in $TARGETS; do
+  [[ " $ALL " == *" $t "* ]] || { echo "fuzz.sh: no fuzz target '$t' (targets: $ALL)" >&2; exit 2; }
+done
+set -- $TARGETS
+if [ -n "$MINUTES" ]; then
+  PER=$(( MINUTES * 60 ))
+else
+  PER=$(( ${FUZZ_SECONDS:-60} / $# ))
+  [ "$PER" -ge 1 ] || PER=1
+fi
+
+cmake -S . -B "$BUILD" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCHOREO_FUZZ=ON -DCHOREO_OPENMP=OFF -DCHOREO_TESTS=ON >/dev/null
+bins=(fuzz_seeds)
+for t in $TARGETS; do bins+=("fuzz_$t"); done
+cmake --build "$BUILD" -j2 --target "${bins[@]}"
+
+mkdir -p "$BUILD/crashes"
+rm -rf "$BUILD/seeds"
+"$BUILD/tests/fuzz/fuzz_seeds" "$BUILD/seeds"
+failed=()
+summary=()
+for t in $TARGETS; do
+  mkdir -p "$BUILD/corpus/$t" "$BUILD/seeds/$t"
+  log="$BUILD/fuzz_$t.log"
+  echo "== fuzz_$t for ${PER}s"
+  rc=0
+  ASAN_OPTIONS=detect_leaks=1 "$BUILD/tests/fuzz/fuzz_$t" "$BUILD/corpus/$t" "$BUILD/seeds/$t" \
+    -max_total_time="$PER" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+    -artifact_prefix="$BUILD/crashes/$t-" -print_final_stats=1 >"$log" 2>&1 || rc=$?
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  if [ "$rc" -ne 0 ]; then
+    tail -n 40 "$log"
+    artifact=$(sed -n 's/.*Test unit written to //p' "$log" | tail -n 1)
+    echo "fuzz_$t: FAILED (exit $rc) after ${runs:-?} runs; reproducer: ${artifact:-none written}; log: $log"
+    failed+=("$t")
+    summary+=("$(printf '%-18s %8ss %12s runs  CRASH %s' "$t" "$PER" "${runs:-?}" "${artifact:-}")")
+  else
+    echo "fuzz_$t: ${runs:-?} runs, no crash"
+    summary+=("$(printf '%-18s %8ss %12s runs  ok' "$t" "$PER" "${runs:-?}")")
+  fi
+done
+echo "== fuzz summary (build and crashes in $BUILD)"
+printf '%s\n' "${summary[@]}"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz: ${#failed[@]} target(s) failed: ${failed[*]} (reproducers in $BUILD/crashes)"
+  exit 1
+fi
 echo "fuzz: no crashes"

@@ -15,13 +15,13 @@ void put(const std::string& path, const std::string& bytes) { std::ofstream(path
 }
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: fuzz_seeds C3D_DIR BVH_DIR\n";
+  if (argc != 2) {
+    std::cerr << "usage: fuzz_seeds DIR (writes DIR/<target>/ for every fuzz target)\n";
     return 2;
   }
-  std::filesystem::create_directories(argv[1]);
-  std::filesystem::create_directories(argv[2]);
-  const std::string c3d = argv[1], bvh = argv[2];
+  const std::string root = argv[1], c3d = root + "/c3d", bvh = root + "/bvh";
+  std::filesystem::create_directories(c3d);
+  std::filesystem::create_directories(bvh);
   int n = 0;
   for (float scale : {-0.1f, 0.25f})
     for (int analog : {0, 4})
