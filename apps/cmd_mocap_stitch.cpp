@@ -3,7 +3,6 @@
 // LIST is comma-separated tags or a file with one tag per line; FILE holds one beat time (seconds)
 // per line (audio/times_io.h: madmom's .beats files with the beat's position in the bar read too).
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -11,32 +10,21 @@
 #include "apps/cmd_mocap.h"
 #include "audio/times_io.h"
 #include "motion/bvh.h"
+#include "motion/cau_list.h"
 #include "core/io.h"
 #include "motion/stitch.h"
 
 namespace {
 using namespace choreo;
 
+// --cau LIST: the tags themselves, or a file holding them.
 std::vector<std::string> read_cau_list(const std::string& spec) {
-  std::vector<std::string> tags;
-  std::string text = spec;
-  if (std::filesystem::is_regular_file(spec)) {
-    std::ifstream in(spec);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
+  const bool file = std::filesystem::is_regular_file(spec);
+  try {
+    return motion::parse_cau_list(file ? read_file(spec) : spec, file ? spec : "option --cau");
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string(e.what()) + "\n");
   }
-  std::string cur;
-  for (char c : text + ",") {
-    if (c == ',' || c == '\n' || c == '\r' || c == ' ' || c == '\t') {
-      if (!cur.empty()) tags.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  if (tags.empty()) throw cli::UsageError("option --cau: no CAU tags in '" + spec + "'\n");
-  return tags;
 }
 
 int run_stitch(const std::vector<std::string>& argv) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "audio/dbn_beats.h"
+#include "core/json_error.h"
 
 namespace choreo::audio {
 
@@ -32,7 +33,7 @@ std::vector<GridDance> read_grid_dances(const std::string& dir) {
         out.push_back(g);
       }
     } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path + ": " + e.what());
+      throw std::runtime_error(path + ": " + json_error_text(e));
     }
   }
   return out;

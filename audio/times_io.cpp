@@ -39,7 +39,10 @@ bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 }  // namespace
 
 std::vector<double> read_times(const std::string& path, EmptyTimes empty) {
-  const std::string text = read_file(path);
+  return parse_times(read_file(path), path, empty);
+}
+
+std::vector<double> parse_times(const std::string& text, const std::string& path, EmptyTimes empty) {
   std::istringstream in(text);
   std::string line;
   std::vector<double> times;

@@ -18,6 +18,8 @@ enum class EmptyTimes { refuse, allow };
 // any time unless `empty` is EmptyTimes::allow (a reference must hold events; an estimate of a
 // silent recording may not).
 std::vector<double> read_times(const std::string& path, EmptyTimes empty = EmptyTimes::refuse);
+// The same for the text of such a file; `name` stands for its path in the errors.
+std::vector<double> parse_times(const std::string& text, const std::string& name, EmptyTimes empty = EmptyTimes::refuse);
 // "%.2f"-style (10 ms at 100 fps) one time per line, written atomically.
 std::string format_times(const std::vector<double>& times, int decimals = 2);
 void write_times(const std::string& path, const std::vector<double>& times, int decimals = 2);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/ops_util.h"
+#include "core/json_error.h"
 
 namespace choreo {
 
@@ -104,7 +105,7 @@ void Optimizer::import_state(const std::string& prefix, const SafetensorsFile& f
   try {
     j = json::parse(text);
   } catch (const std::exception& e) {
-    fail(std::string("not valid JSON (") + e.what() + ")");
+    fail("not valid JSON (" + json_error_text(e) + ")");
   }
   try {
     if (j.at("kind").get<std::string>() != kind())
@@ -135,7 +136,7 @@ void Optimizer::import_state(const std::string& prefix, const SafetensorsFile& f
     lr_ = lr;
     state_ = std::move(fresh);
   } catch (const json::exception& e) {
-    fail(std::string("malformed (") + e.what() + ")");
+    fail("malformed (" + json_error_text(e) + ")");
   } catch (const std::invalid_argument& e) {
     fail(e.what());
   }
@@ -405,7 +406,7 @@ void ReduceLROnPlateau::import_state(const std::string& text, const std::string&
     last_epoch_ = last;
     best_ = best;
   } catch (const std::exception& e) {
-    throw std::runtime_error(where + ": scheduler state: " + e.what());
+    throw std::runtime_error(where + ": scheduler state: " + json_error_text(e));
   }
 }
 

@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/json_error.h"
+
 namespace choreo {
 
 namespace {
@@ -181,16 +183,21 @@ void save_safetensors(const std::string& path, const std::vector<std::pair<std::
 
 SafetensorsFile load_safetensors(const std::string& path) {
   const std::vector<char> bytes = read_all(path);
-  const std::uint64_t fsize = bytes.size();
+  return parse_safetensors(bytes.data(), bytes.size(), path);
+}
+
+SafetensorsFile parse_safetensors(const void* file_bytes, size_t size, const std::string& path) {
+  const char* bytes = static_cast<const char*>(file_bytes);
+  const std::uint64_t fsize = size;
   if (fsize < 8) fail(path, "too short for a safetensors file (" + std::to_string(fsize) + " bytes, need 8 + header)");
   std::uint64_t hlen = 0;
-  for (int i = 0; i < 8; ++i) hlen |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[static_cast<size_t>(i)])) << (8 * i);
+  for (int i = 0; i < 8; ++i) hlen |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
   if (hlen == 0) fail(path, "header length is 0");
   if (hlen > kMaxHeaderBytes) fail(path, "header length " + std::to_string(hlen) + " is absurd (limit 100 MiB)");
   if (hlen > fsize - 8)
     fail(path, "header length " + std::to_string(hlen) + " exceeds the file size (" + std::to_string(fsize) +
                    " bytes): truncated or not a safetensors file");
-  const char* hbeg = bytes.data() + 8;
+  const char* hbeg = bytes + 8;
   const std::uint64_t data_size = fsize - 8 - hlen;
   const char* data = hbeg + hlen;
 
@@ -206,9 +213,7 @@ SafetensorsFile load_safetensors(const std::string& path) {
   try {
     header = ojson::parse(hbeg, hbeg + hlen, cb);
   } catch (const std::exception& e) {
-    std::string what = e.what();
-    if (what.size() > 160) what = what.substr(0, 160) + "...";
-    fail(path, "header is not valid JSON (" + what + ")");
+    fail(path, "header is not valid JSON (" + json_error_text(e) + ")");
   }
   if (!duplicate.empty()) fail(path, "header names '" + duplicate + "' twice");
   if (!header.is_object()) fail(path, "header is not a JSON object");

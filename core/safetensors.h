@@ -4,6 +4,7 @@
 // files and golden test values. Writes are atomic (temp file + rename); reads validate everything
 // against the file size and throw std::runtime_error("<path>: <problem>") — never crash.
 #pragma once
+#include <cstddef>
 #include <map>
 #include <string>
 #include <utility>
@@ -26,5 +27,7 @@ void save_safetensors(const std::string& path, const std::vector<std::pair<std::
                       const std::map<std::string, std::string>& metadata = {});
 // Reads F32 (and F64/F16/BF16, converted to `real`) tensors of up to 4 dims.
 SafetensorsFile load_safetensors(const std::string& path);
+// The same from bytes already in memory; `path` names them in errors and in SafetensorsFile::path.
+SafetensorsFile parse_safetensors(const void* bytes, size_t size, const std::string& path);
 
 }  // namespace choreo

@@ -14,79 +14,10 @@
 #include "motion/motion_pack.h"
 #include "motion/solver.h"
 #include "motion/time_warp.h"
+#include "core/json_error.h"
 
 namespace choreo::motion {
 namespace fs = std::filesystem;
-namespace {
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') { out.push_back(cur); cur.clear(); }
-    else if (c != '\r') cur += c;
-  }
-  out.push_back(cur);
-  return out;
-}
-
-double parse_number(const std::string& s, const std::string& path, int line, const char* what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
-    throw std::runtime_error(path + ": line " + std::to_string(line) + ": " + what + " '" + s + "' is not a number");
-  return v;
-}
-
-}  // namespace
-
-std::vector<CauRow> read_movement_intervals(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
-  const auto head = split_csv(line);
-  auto col = [&](const char* name) {
-    for (size_t i = 0; i < head.size(); ++i)
-      if (head[i] == name) return static_cast<int>(i);
-    throw std::runtime_error(path + ": line 1: missing column '" + std::string(name) + "'");
-  };
-  const int c_file = col("c3d_file"), c_tag = col("movement_tag"), c_start = col("start_frame"), c_end = col("end_frame"), c_beats = col("beats");
-  std::vector<CauRow> rows;
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line == "\r") continue;
-    const auto f = split_csv(line);
-    if (f.size() != head.size())
-      throw std::runtime_error(path + ": line " + std::to_string(n) + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(head.size()));
-    CauRow r;
-    r.line = n;
-    r.capture = f[static_cast<size_t>(c_file)];
-    r.tag = f[static_cast<size_t>(c_tag)];
-    if (r.capture.empty() || r.tag.empty()) throw std::runtime_error(path + ": line " + std::to_string(n) + ": empty c3d_file or movement_tag");
-    try {  // the pack turns both into file names: refuse what it could not store
-      check_cau_tag(r.tag);
-      check_pack_name(r.capture, "c3d_file");
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(path + ": line " + std::to_string(n) + ": " + e.what());
-    }
-    r.start_frame = parse_number(f[static_cast<size_t>(c_start)], path, n, "start_frame");
-    r.end_frame = parse_number(f[static_cast<size_t>(c_end)], path, n, "end_frame");
-    if (r.start_frame < 0 || r.end_frame <= r.start_frame + 1)
-      throw std::runtime_error(path + ": line " + std::to_string(n) + ": frame range " + f[static_cast<size_t>(c_start)] + ".." + f[static_cast<size_t>(c_end)] + " is empty or negative");
-    const std::string& b = f[static_cast<size_t>(c_beats)];
-    if (!b.empty()) {
-      const double v = parse_number(b, path, n, "beats");
-      if (v < 1 || v > 256 || v != std::floor(v)) throw std::runtime_error(path + ": line " + std::to_string(n) + ": beats '" + b + "' is not a positive integer");
-      r.beats = static_cast<int>(v);
-    }
-    rows.push_back(r);
-  }
-  if (rows.empty()) throw std::runtime_error(path + ": no rows");
-  return rows;
-}
-
 std::vector<std::string> read_choreography_tags(const std::string& dir) {
   std::set<std::string> tags;
   if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": not a folder (choreography JSON expected)");
@@ -103,7 +34,7 @@ std::vector<std::string> read_choreography_tags(const std::string& dir) {
     } catch (const std::invalid_argument& ex) {
       throw std::runtime_error(e.path().string() + ": " + ex.what());
     } catch (const std::exception& ex) {
-      throw std::runtime_error(e.path().string() + ": malformed choreography JSON (" + ex.what() + ")");
+      throw std::runtime_error(e.path().string() + ": malformed choreography JSON (" + json_error_text(ex) + ")");
     }
   }
   tags.erase("START");

@@ -11,18 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "motion/movement_intervals.h"
 #include "motion/skeleton.h"
 
 namespace choreo::motion {
 
-struct CauRow {
-  int line = 0;  // 1-based line in the csv
-  std::string capture, tag;
-  double start_frame = 0, end_frame = 0;
-  int beats = 0;  // 0 if the csv leaves it empty
-};
-// Throws "<path>: line N: problem" on a malformed file.
-std::vector<CauRow> read_movement_intervals(const std::string& path);
 // Every CAU tag used by the choreographies in `dir` (*.json), START/HOLD excluded.
 std::vector<std::string> read_choreography_tags(const std::string& dir);
 

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io.h"
+#include "core/json_error.h"
 #include "motion/quat.h"
 
 #ifndef CHOREO_DEFAULT_PACK
@@ -218,14 +219,20 @@ std::string MotionPack::default_dir() {
 }
 
 MotionPack MotionPack::load(const std::string& dir) {
+  return parse(dir, choreo::read_file(dir + "/index.json"),
+               [&](const std::string& name) { return choreo::read_file(dir + "/" + name); });
+}
+
+MotionPack MotionPack::parse(const std::string& dir, const std::string& index_text,
+                             const std::function<std::string(const std::string& name)>& read_file) {
   const std::string ip = dir + "/index.json";
   MotionPack p;
   p.dir_ = dir;
   json idx;
   try {
-    idx = json::parse(choreo::read_file(ip));
+    idx = json::parse(index_text);
   } catch (const json::exception& e) {
-    throw std::runtime_error(ip + ": malformed pack index (" + e.what() + ")");
+    throw std::runtime_error(ip + ": malformed pack index (" + json_error_text(e) + ")");
   }
   try {
     if (idx.at("format") != "choreo-motion-pack") throw std::runtime_error("not a choreo motion pack");
@@ -256,7 +263,7 @@ MotionPack MotionPack::load(const std::string& dir) {
       if (file.rfind("clips_", 0) != 0 || file.size() <= 10 || file.compare(file.size() - 4, 4, ".bin") != 0)
         throw std::runtime_error("lists '" + file + "', which is not a clips_<type>.bin file");
       check_pack_name(file.substr(6, file.size() - 10), "clip file type");
-      std::string bytes = choreo::read_file(dir + "/" + file);
+      std::string bytes = read_file(file);
       if (static_cast<long long>(bytes.size()) != get_int(f, "bytes", 0, 1ll << 40))
         throw std::runtime_error(dir + "/" + file + ": " + std::to_string(bytes.size()) + " bytes, the index says " + f.at("bytes").dump() + " (truncated or replaced)");
       if (hex64(fnv1a64(bytes)) != f.at("fnv1a64").get<std::string>())
@@ -296,7 +303,7 @@ MotionPack MotionPack::load(const std::string& dir) {
       p.no_motion_.push_back(nm);
     }
   } catch (const json::exception& e) {
-    throw std::runtime_error(ip + ": malformed pack index (" + e.what() + ")");
+    throw std::runtime_error(ip + ": malformed pack index (" + json_error_text(e) + ")");
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(ip + ": " + e.what());
   } catch (const std::runtime_error& e) {

@@ -7,6 +7,7 @@
 //
 // MotionPack loads it: list CAUs, their beats, and get a clip as rotations + root at 80 fps.
 #pragma once
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -50,6 +51,10 @@ class MotionPack {
   // or appears twice, counts out of range), or "<dir>/clips_X.bin: problem" if a clip file's size
   // or checksum differs from the index's.
   static MotionPack load(const std::string& dir);
+  // The same from the index's text; `read_file(name)` returns the bytes of a file of the pack
+  // (the clip files the index lists), and errors name "<dir>/<file>" as load's do.
+  static MotionPack parse(const std::string& dir, const std::string& index_text,
+                          const std::function<std::string(const std::string& name)>& read_file);
   // The pack the repository ships: $CHOREO_PACK if set, else <source>/assets/pack.
   static std::string default_dir();
 

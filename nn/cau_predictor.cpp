@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/json_error.h"
+
 namespace choreo::nn {
 
 namespace {
@@ -59,7 +61,7 @@ CAUPredictorOptions CAUPredictorOptions::from_json(const std::string& s) {
     o.dropout = j.value("dropout", 0.0);
     o.decoder = j.value("decoder", std::string("gru"));
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("CAUPredictorOptions: bad config JSON (") + e.what() + ")");
+    throw std::invalid_argument("CAUPredictorOptions: bad config JSON (" + json_error_text(e) + ")");
   }
   o.validate();
   return o;

@@ -22,7 +22,9 @@ std::uint64_t parse_u64(const SafetensorsFile& f, const std::string& key) {
   }
 }
 
-CheckpointInfo info_of(const SafetensorsFile& f) {
+}  // namespace
+
+CheckpointInfo checkpoint_info(const SafetensorsFile& f) {
   auto get = [&](const std::string& k) -> const std::string& {
     auto it = f.metadata.find(k);
     if (it == f.metadata.end()) throw std::runtime_error(f.path + ": checkpoint metadata lacks '" + k + "'");
@@ -42,8 +44,6 @@ CheckpointInfo info_of(const SafetensorsFile& f) {
   return info;
 }
 
-}  // namespace
-
 void save_checkpoint(const std::string& path, const Module& model, const Optimizer* opt, const CheckpointInfo& info,
                      const ReduceLROnPlateau* sched) {
   NamedTensors tensors = model.state_dict(kModel);
@@ -60,11 +60,15 @@ void save_checkpoint(const std::string& path, const Module& model, const Optimiz
   save_safetensors(path, tensors, meta);
 }
 
-CheckpointInfo read_checkpoint_info(const std::string& path) { return info_of(load_safetensors(path)); }
+CheckpointInfo read_checkpoint_info(const std::string& path) { return checkpoint_info(load_safetensors(path)); }
 
 CheckpointInfo load_checkpoint(const std::string& path, Module& model, Optimizer* opt, ReduceLROnPlateau* sched) {
-  SafetensorsFile f = load_safetensors(path);
-  CheckpointInfo info = info_of(f);
+  return load_checkpoint(load_safetensors(path), model, opt, sched);
+}
+
+CheckpointInfo load_checkpoint(const SafetensorsFile& f, Module& model, Optimizer* opt, ReduceLROnPlateau* sched) {
+  const std::string& path = f.path;
+  CheckpointInfo info = checkpoint_info(f);
   if (info.model_type != model.type())
     throw std::runtime_error(path + ": checkpoint holds a " + info.model_type + ", not a " + model.type());
   // Every tensor must belong to the model or the optimizer: nothing unexplained in the file.

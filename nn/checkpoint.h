@@ -12,6 +12,7 @@
 
 #include "core/optim.h"
 #include "core/rng.h"
+#include "core/safetensors.h"
 #include "nn/module.h"
 
 namespace choreo::nn {
@@ -33,6 +34,10 @@ void save_checkpoint(const std::string& path, const Module& model, const Optimiz
 CheckpointInfo read_checkpoint_info(const std::string& path);
 // Loads the parameters (strict) and, if given, the optimizer / scheduler state; returns the info.
 CheckpointInfo load_checkpoint(const std::string& path, Module& model, Optimizer* opt = nullptr,
+                               ReduceLROnPlateau* sched = nullptr);
+// The same two from a checkpoint already read (load_safetensors or parse_safetensors).
+CheckpointInfo checkpoint_info(const SafetensorsFile& file);
+CheckpointInfo load_checkpoint(const SafetensorsFile& file, Module& model, Optimizer* opt = nullptr,
                                ReduceLROnPlateau* sched = nullptr);
 
 }  // namespace choreo::nn

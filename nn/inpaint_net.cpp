@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/json_error.h"
+
 namespace choreo::nn {
 
 namespace {
@@ -94,7 +96,7 @@ InpaintNetOptions InpaintNetOptions::from_json(const std::string& s) {
     o.unet_channels = j.at("unet_channels").get<std::vector<int>>();
     o.bottleneck = j.at("bottleneck");
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("InpaintNetOptions: bad config JSON (") + e.what() + ")");
+    throw std::invalid_argument("InpaintNetOptions: bad config JSON (" + json_error_text(e) + ")");
   }
   o.validate();
   return o;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io.h"
+#include "core/json_error.h"
 
 namespace choreo::method {
 
@@ -45,32 +46,38 @@ std::vector<ExpertDance> load_expert_dances(const std::string& dir) {
   std::vector<ExpertDance> out;
   for (const char* type : {"C", "R", "T", "W"}) {
     const std::string path = dir + "/choreography/" + type + ".json";
-    nlohmann::json j;
+    for (ExpertDance& d : parse_expert_dances(read_file(path), path)) out.push_back(std::move(d));
+  }
+  return out;
+}
+
+std::vector<ExpertDance> parse_expert_dances(const std::string& text, const std::string& path) {
+  std::vector<ExpertDance> out;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": not valid JSON (" + json_error_text(e) + ")");
+  }
+  if (!j.is_array()) throw std::runtime_error(path + ": expected an array of dances");
+  for (const auto& d : j) {
     try {
-      j = nlohmann::json::parse(read_file(path));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path + ": not valid JSON (" + e.what() + ")");
-    }
-    if (!j.is_array()) throw std::runtime_error(path + ": expected an array of dances");
-    for (const auto& d : j) {
-      try {
-        ExpertDance e;
-        e.name = d.at("name").get<std::string>();
-        e.type = d.at("dance_type").get<std::string>();
-        e.id = d.at("dance_id").get<int>();
-        e.start_frame = d.at("start_pos").get<int>();
-        e.end_frame = d.at("end_pos").get<int>();
-        e.movements = d.at("movements").get<std::vector<std::string>>();
-        e.beats = d.at("durations").get<std::vector<int>>();
-        if (e.movements.size() != e.beats.size())
-          throw std::runtime_error("movements and durations differ in length");
-        if (e.end_frame <= e.start_frame) throw std::runtime_error("end_pos is not after start_pos");
-        for (int b : e.beats)
-          if (b <= 0 || b > 64) throw std::runtime_error("a duration of " + std::to_string(b) + " beats");
-        out.push_back(std::move(e));
-      } catch (const std::exception& ex) {
-        throw std::runtime_error(path + ": dance " + d.value("name", std::string("?")) + ": " + ex.what());
-      }
+      ExpertDance e;
+      e.name = d.at("name").get<std::string>();
+      e.type = d.at("dance_type").get<std::string>();
+      e.id = d.at("dance_id").get<int>();
+      e.start_frame = d.at("start_pos").get<int>();
+      e.end_frame = d.at("end_pos").get<int>();
+      e.movements = d.at("movements").get<std::vector<std::string>>();
+      e.beats = d.at("durations").get<std::vector<int>>();
+      if (e.movements.size() != e.beats.size())
+        throw std::runtime_error("movements and durations differ in length");
+      if (e.end_frame <= e.start_frame) throw std::runtime_error("end_pos is not after start_pos");
+      for (int b : e.beats)
+        if (b <= 0 || b > 64) throw std::runtime_error("a duration of " + std::to_string(b) + " beats");
+      out.push_back(std::move(e));
+    } catch (const std::exception& ex) {
+      throw std::runtime_error(path + ": dance " + d.value("name", std::string("?")) + ": " + json_error_text(ex));
     }
   }
   return out;
@@ -78,7 +85,11 @@ std::vector<ExpertDance> load_expert_dances(const std::string& dir) {
 
 std::vector<std::string> load_cau_tags(const std::string& dir, std::map<std::string, int>* beats) {
   const std::string path = dir + "/movement_interval.csv";
-  std::istringstream in(read_file(path));
+  return parse_cau_tags(read_file(path), path, beats);
+}
+
+std::vector<std::string> parse_cau_tags(const std::string& text, const std::string& path, std::map<std::string, int>* beats) {
+  std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
   // header: c3d_file,movement_tag,fake_start_frame,fake_end_frame,start_frame,end_frame,beats

@@ -39,5 +39,9 @@ struct ExpertDance {
 std::vector<ExpertDance> load_expert_dances(const std::string& choreonet_dir);
 // CAU tags in movement_interval.csv order (duplicates dropped), and each CAU's beat count.
 std::vector<std::string> load_cau_tags(const std::string& choreonet_dir, std::map<std::string, int>* beats = nullptr);
+// The two readers' parsers: the text of one choreography/<type>.json and of movement_interval.csv;
+// `path` names the text in the errors.
+std::vector<ExpertDance> parse_expert_dances(const std::string& text, const std::string& path);
+std::vector<std::string> parse_cau_tags(const std::string& text, const std::string& path, std::map<std::string, int>* beats = nullptr);
 
 }  // namespace choreo::method

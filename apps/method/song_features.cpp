@@ -3,55 +3,34 @@
 
 #include <filesystem>
 #include <functional>
-#include <sstream>
 
+#include "apps/method/song_cache.h"
 #include "audio/decode.h"
 #include "audio/features.h"
-#include "core/safetensors.h"
 
 namespace fs = std::filesystem;
 
 namespace choreo::method {
-namespace {
-
-std::string cache_key(const std::string& path) {
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const auto mtime = fs::last_write_time(path, ec).time_since_epoch().count();
-  std::ostringstream k;
-  k << fs::absolute(path).string() << '|' << size << '|' << mtime;
-  return k.str();
-}
-
-}  // namespace
 
 SongInput analyse_song(const std::string& path, const std::string& cache_dir) {
-  SongInput s;
-  s.path = path;
-  std::string cache_file;
+  std::string cache_file, key;
   if (!cache_dir.empty()) {
     fs::create_directories(cache_dir);
-    const std::string key = cache_key(path);
+    key = song_cache_key(path);
     cache_file = cache_dir + "/" + std::to_string(std::hash<std::string>{}(key)) + ".safetensors";
     if (fs::exists(cache_file)) {
       try {
-        SafetensorsFile f = load_safetensors(cache_file);
-        if (f.metadata.count("key") && f.metadata.at("key") == key) {
-          const Tensor& x = f.at("features");
-          s.music.frames = static_cast<int>(x.size(0));
-          s.music.channels = static_cast<int>(x.size(1));
-          s.music.x.assign(x.data(), x.data() + x.numel());
-          const Tensor& b = f.at("beats");
-          for (index_t i = 0; i < b.numel(); ++i) s.beats.push_back(b.data()[i]);
-          s.tempo = std::stod(f.metadata.at("tempo"));
-          s.duration = std::stod(f.metadata.at("duration"));
-          return s;
+        if (std::optional<SongInput> cached = song_from_cache(load_safetensors(cache_file), key)) {
+          cached->path = path;
+          return std::move(*cached);
         }
       } catch (const std::exception&) {
         // a stale or damaged cache entry: recompute below and overwrite it
       }
     }
   }
+  SongInput s;
+  s.path = path;
   audio::Audio a = audio::load_audio(path);
   audio::SongFeatures f = audio::extract_features(a.samples);
   s.music.x = f.model_input();
@@ -60,15 +39,7 @@ SongInput analyse_song(const std::string& path, const std::string& cache_dir) {
   s.beats = f.beats;
   s.tempo = f.tempo;
   s.duration = f.duration;
-  if (!cache_file.empty()) {
-    Tensor x = Tensor::empty({s.music.frames, s.music.channels});
-    for (size_t i = 0; i < s.music.x.size(); ++i) x.data()[i] = s.music.x[i];
-    Tensor b = Tensor::empty({static_cast<index_t>(s.beats.size())});
-    for (size_t i = 0; i < s.beats.size(); ++i) b.data()[i] = static_cast<real>(s.beats[i]);
-    save_safetensors(cache_file, {{"features", x}, {"beats", b}},
-                     {{"key", cache_key(path)}, {"tempo", std::to_string(s.tempo)}, {"duration", std::to_string(s.duration)},
-                      {"fps", "100"}});
-  }
+  if (!cache_file.empty()) write_song_cache(cache_file, key, s);
   return s;
 }
 

@@ -6,7 +6,6 @@
 
 #include "core/rng.h"
 #include "apps/method/weights_check.h"
-#include "core/safetensors.h"
 
 namespace choreo::method {
 namespace {
@@ -42,8 +41,10 @@ void save_stage1_model(const std::string& path, const nn::CAUPredictor& model, c
   model.save(path, extra);
 }
 
-Stage1Model load_stage1_model(const std::string& path) {
-  SafetensorsFile f = load_safetensors(path);
+Stage1Model load_stage1_model(const std::string& path) { return stage1_model_from(load_safetensors(path)); }
+
+Stage1Model stage1_model_from(const SafetensorsFile& f) {
+  const std::string& path = f.path;
   for (const char* key : {"options", "vocabulary", "unit_beats"})
     if (!f.metadata.count(key))
       throw std::runtime_error(path + ": no '" + key + "' metadata (not a CAU predictor from choreo train-cau)");

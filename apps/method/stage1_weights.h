@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/method/choreography.h"
+#include "core/safetensors.h"
 #include "nn/cau_predictor.h"
 
 namespace choreo::method {
@@ -30,5 +31,7 @@ void save_stage1_model(const std::string& path, const nn::CAUPredictor& model, c
                        const std::map<std::string, int>& unit_beats, std::map<std::string, std::string> extra = {});
 // Throws "<path>: <problem>" for a file that is not a stage-1 model or whose parts disagree.
 Stage1Model load_stage1_model(const std::string& path);
+// The same from a file already read (errors name file.path).
+Stage1Model stage1_model_from(const SafetensorsFile& file);
 
 }  // namespace choreo::method

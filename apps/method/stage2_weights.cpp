@@ -24,18 +24,23 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   models.root->save(prefix + "_root.safetensors", meta_r);
 }
 
+std::unique_ptr<nn::InpaintNet> inpaint_net_from(const SafetensorsFile& f) {
+  auto it = f.metadata.find("options");
+  if (it == f.metadata.end()) throw std::runtime_error(f.path + ": no 'options' metadata (not an inpainting model)");
+  Generator gen(0);
+  auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
+  net->load_state_dict(f);
+  check_loaded_params(f.path, *net, f.metadata);
+  return net;
+}
+
 InpaintModels load_inpaint_models(const std::string& prefix) {
   InpaintModels models;
-  Generator gen(0);
   std::map<std::string, std::string> joint_meta;
   for (const char* part : {"joint", "root"}) {
     const std::string path = prefix + "_" + part + ".safetensors";
     SafetensorsFile f = load_safetensors(path);
-    auto it = f.metadata.find("options");
-    if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");
-    auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
-    net->load_state_dict(f);
-    check_loaded_params(path, *net, f.metadata);
+    auto net = inpaint_net_from(f);
     if (std::string(part) == "joint") joint_meta = f.metadata;
     (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
   }

@@ -49,6 +49,7 @@ void expect_error(const std::string& path, const std::string& needle) {
     CHECK(msg.rfind(path + ": ", 0) == 0);
     CHECK(msg.find(needle) != std::string::npos);
     CHECK(msg.find('\n') == std::string::npos);
+    CHECK(msg.find("[json.exception") == std::string::npos);  // our words, not the JSON library's tag
   }
 }
 

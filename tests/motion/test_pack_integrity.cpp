@@ -74,6 +74,7 @@ TEST_CASE("pack: index fields out of range are refused naming index.json") {
     INFO(c.what << ": " << err);
     CHECK_THAT(err, Catch::Contains(dir + "/index.json") && Catch::Contains(c.expect));
     CHECK(err.find('\n') == std::string::npos);
+    CHECK(err.find("[json.exception") == std::string::npos);
     fs::remove_all(dir);
   }
 }
