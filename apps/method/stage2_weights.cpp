@@ -27,8 +27,14 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
 std::unique_ptr<nn::InpaintNet> inpaint_net_from(const SafetensorsFile& f) {
   auto it = f.metadata.find("options");
   if (it == f.metadata.end()) throw std::runtime_error(f.path + ": no 'options' metadata (not an inpainting model)");
+  nn::InpaintNetOptions o;
+  try {
+    o = nn::InpaintNetOptions::from_json(it->second);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(f.path + ": bad 'options' metadata: " + e.what());
+  }
   Generator gen(0);
-  auto net = std::make_unique<nn::InpaintNet>(nn::InpaintNetOptions::from_json(it->second), gen);
+  auto net = std::make_unique<nn::InpaintNet>(o, gen);
   net->load_state_dict(f);
   check_loaded_params(f.path, *net, f.metadata);
   return net;

@@ -82,3 +82,18 @@ TEST_CASE("stage-2 weights: the pair loads together, a mixed or damaged pair is 
   CHECK_THROWS_WITH(load_inpaint_models(dir + "/a"), Catch::Contains("different saves"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("stage-2 weights: bad options metadata is refused naming the file", "[method]") {
+  Generator gen(4);
+  nn::InpaintNetOptions o = nn::InpaintNetOptions::preset("root", "flat32");
+  const std::string path = (std::filesystem::temp_directory_path() / "choreo_test_stage2_options.safetensors").string();
+  nn::InpaintNet(o, gen).save(path, {{"options", o.to_json()}});
+  SafetensorsFile f = load_safetensors(path);
+  std::filesystem::remove(path);
+  CHECK_NOTHROW(inpaint_net_from(f));
+  for (const std::string bad : {"{\"params\": 7}", "not json", "{}"}) {
+    f.metadata["options"] = bad;
+    CHECK_THROWS_AS(inpaint_net_from(f), std::runtime_error);
+    CHECK_THROWS_WITH(inpaint_net_from(f), Catch::StartsWith(path + ": bad 'options' metadata: ") && !Catch::Contains("[json.exception"));
+  }
+}
