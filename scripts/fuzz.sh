@@ -42,8 +42,10 @@ else
   [ "$PER" -ge 1 ] || PER=1
 fi
 
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S . -B "$BUILD" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCHOREO_FUZZ=ON -DCHOREO_OPENMP=OFF -DCHOREO_TESTS=ON >/dev/null
+  -DCHOREO_FUZZ=ON -DCHOREO_OPENMP=OFF "${launcher[@]}" >/dev/null
 bins=(fuzz_seeds)
 for t in $TARGETS; do bins+=("fuzz_$t"); done
 cmake --build "$BUILD" -j2 --target "${bins[@]}"
