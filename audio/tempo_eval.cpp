@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "audio/dbn_beats.h"
-#include "core/json_error.h"
+#include "core/json_read.h"
 
 namespace choreo::audio {
 
@@ -26,14 +26,16 @@ std::vector<GridDance> read_grid_dances(const std::string& dir) {
       for (const auto& d : j) {
         GridDance g;
         g.style = style;
-        g.id = d.at("dance_id").get<int>();
+        g.id = static_cast<int>(json_int(d.at("dance_id"), "dance_id", 0, 1 << 30));
         g.start_s = d.at("start_pos").get<double>() / 25.0;
         g.end_s = d.at("end_pos").get<double>() / 25.0;
-        for (const auto& b : d.at("durations")) g.beats += b.get<int>();
+        for (int b : json_ints(d.at("durations"), "durations", 0, 1 << 20)) g.beats += b;
         out.push_back(g);
       }
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(path + ": " + json_error_text(e));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + ": " + e.what());
     }
   }
   return out;

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/ops_util.h"
-#include "core/json_error.h"
+#include "core/json_read.h"
 
 namespace choreo {
 
@@ -118,7 +118,7 @@ void Optimizer::import_state(const std::string& prefix, const SafetensorsFile& f
       const std::string saved = per[i].at("param").get<std::string>();
       if (saved != params_[i].first)
         fail("parameter " + std::to_string(i) + " is '" + saved + "' in the file but '" + params_[i].first + "' here");
-      fresh[i].step = per[i].at("step").get<long>();
+      fresh[i].step = static_cast<long>(json_int(per[i].at("step"), "step", -(1ll << 62), 1ll << 62));
       if (fresh[i].step < 0) fail("negative step for '" + saved + "'");
       for (const auto& bn : per[i].at("buffers")) {
         const std::string key = prefix + saved + "." + bn.get<std::string>();
@@ -394,8 +394,9 @@ std::string ReduceLROnPlateau::export_state() const {
 void ReduceLROnPlateau::import_state(const std::string& text, const std::string& where) {
   try {
     json j = json::parse(text);
-    const int bad = j.at("num_bad_epochs"), cool = j.at("cooldown_counter");
-    const long last = j.at("last_epoch");
+    const long long bad = json_int(j.at("num_bad_epochs"), "num_bad_epochs", -(1ll << 30), 1ll << 30);
+    const long long cool = json_int(j.at("cooldown_counter"), "cooldown_counter", -(1ll << 30), 1ll << 30);
+    const long long last = json_int(j.at("last_epoch"), "last_epoch", -(1ll << 62), 1ll << 62);
     const double best = j.at("best").is_null()
                             ? (options.mode == ReduceLROnPlateauOptions::Mode::Min ? std::numeric_limits<double>::infinity()
                                                                                     : -std::numeric_limits<double>::infinity())

@@ -18,7 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_error.h"
+#include "core/json_read.h"
+#include "core/text.h"
 
 namespace choreo {
 
@@ -105,7 +106,7 @@ const Tensor* SafetensorsFile::find(const std::string& name) const {
 
 const Tensor& SafetensorsFile::at(const std::string& name) const {
   if (const Tensor* t = find(name)) return *t;
-  throw std::runtime_error(path + ": no tensor named '" + name + "'");
+  throw std::runtime_error(path + ": no tensor named '" + shown(name) + "'");
 }
 
 // ---- writing ------------------------------------------------------------------------------------
@@ -215,7 +216,7 @@ SafetensorsFile parse_safetensors(const void* file_bytes, size_t size, const std
   } catch (const std::exception& e) {
     fail(path, "header is not valid JSON (" + json_error_text(e) + ")");
   }
-  if (!duplicate.empty()) fail(path, "header names '" + duplicate + "' twice");
+  if (!duplicate.empty()) fail(path, "header names '" + shown(duplicate) + "' twice");
   if (!header.is_object()) fail(path, "header is not a JSON object");
 
   SafetensorsFile out;
@@ -232,12 +233,12 @@ SafetensorsFile parse_safetensors(const void* file_bytes, size_t size, const std
     if (name == "__metadata__") {
       if (!v.is_object()) fail(path, "__metadata__ is not an object");
       for (auto m = v.begin(); m != v.end(); ++m) {
-        if (!m.value().is_string()) fail(path, "__metadata__ value '" + m.key() + "' is not a string");
+        if (!m.value().is_string()) fail(path, "__metadata__ value '" + shown(m.key()) + "' is not a string");
         out.metadata[m.key()] = m.value().get<std::string>();
       }
       continue;
     }
-    const std::string where = "tensor '" + name + "'";
+    const std::string where = "tensor '" + shown(name) + "'";
     if (!v.is_object()) fail(path, where + ": entry is not an object");
     if (!v.contains("dtype") || !v["dtype"].is_string()) fail(path, where + ": missing or non-string dtype");
     if (!v.contains("shape") || !v["shape"].is_array()) fail(path, where + ": missing or non-array shape");
@@ -247,7 +248,7 @@ SafetensorsFile parse_safetensors(const void* file_bytes, size_t size, const std
     e.name = name;
     e.dtype = v["dtype"].get<std::string>();
     const int esize = dtype_size(e.dtype);
-    if (esize == 0) fail(path, where + ": unsupported dtype '" + e.dtype + "' (F32, F64, F16, BF16 are read)");
+    if (esize == 0) fail(path, where + ": unsupported dtype '" + shown(e.dtype) + "' (F32, F64, F16, BF16 are read)");
     const ojson& shape = v["shape"];
     if (shape.size() > 4) fail(path, where + ": " + std::to_string(shape.size()) + " dims (at most 4 are supported)");
     std::uint64_t numel = 1;
@@ -280,7 +281,7 @@ SafetensorsFile parse_safetensors(const void* file_bytes, size_t size, const std
   std::uint64_t pos = 0;
   for (const Entry* e : order) {
     if (e->begin != pos)
-      fail(path, "tensor '" + e->name + "': data_offsets begin at " + std::to_string(e->begin) + ", expected " +
+      fail(path, "tensor '" + shown(e->name) + "': data_offsets begin at " + std::to_string(e->begin) + ", expected " +
                      std::to_string(pos) + " (gap or overlap)");
     pos = e->end;
   }

@@ -14,7 +14,7 @@
 #include "motion/motion_pack.h"
 #include "motion/solver.h"
 #include "motion/time_warp.h"
-#include "core/json_error.h"
+#include "core/json_read.h"
 
 namespace choreo::motion {
 namespace fs = std::filesystem;

@@ -12,7 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io.h"
-#include "core/json_error.h"
+#include "core/json_read.h"
+#include "core/text.h"
 #include "motion/quat.h"
 
 #ifndef CHOREO_DEFAULT_PACK
@@ -110,7 +111,7 @@ void check_dance_hierarchy(const Skeleton& s, const std::string& what) {
 void check_pack_name(const std::string& name, const std::string& what) {
   bool ok = !name.empty() && name.size() <= 64 && name[0] != '-';
   for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_');
-  if (!ok) throw std::invalid_argument(what + " '" + name + "' is not 1-64 letters, digits, '-' or '_' (not starting with '-')");
+  if (!ok) throw std::invalid_argument(what + " '" + shown(name) + "' is not 1-64 letters, digits, '-' or '_' (not starting with '-')");
 }
 
 void check_cau_tag(const std::string& tag) {
@@ -241,7 +242,7 @@ MotionPack MotionPack::parse(const std::string& dir, const std::string& index_te
                                " (rebuild the pack with `choreo mocap library`)");
     p.fps_ = idx.at("fps").get<double>();
     if (!(p.fps_ >= kMinFps && p.fps_ <= kMaxFps)) throw std::runtime_error("fps " + idx.at("fps").dump() + " is outside 1-1000");
-    p.bits_ = idx.at("quat_bits").get<int>();
+    p.bits_ = static_cast<int>(get_int(idx, "quat_bits", 0, 64));
     if (p.bits_ != kBits) throw std::runtime_error("unsupported quat_bits");
     auto read_skel = [&](const std::string& what, const json& names, const json& parents, const json& off, const json& ends) {
       Skeleton s;

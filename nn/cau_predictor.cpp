@@ -2,15 +2,18 @@
 // order match), the teacher-forced forward and the single-step decoder.
 #include "nn/cau_predictor.h"
 
+#include <limits>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_error.h"
+#include "core/json_read.h"
 
 namespace choreo::nn {
 
 namespace {
+constexpr long long kIntMin = std::numeric_limits<int>::min(), kIntMax = std::numeric_limits<int>::max();
+
 void need(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("CAUPredictorOptions: " + what);
 }
@@ -49,19 +52,22 @@ CAUPredictorOptions CAUPredictorOptions::from_json(const std::string& s) {
   CAUPredictorOptions o;
   try {
     nlohmann::json j = nlohmann::json::parse(s);
-    o.in_channels = j.at("in_channels");
-    o.window = j.at("window");
-    o.enc_channels = j.at("enc_channels").get<std::vector<int>>();
-    o.kernel = j.at("kernel");
-    o.stride = j.at("stride");
-    o.m_dim = j.at("m_dim");
-    o.emb_dim = j.at("emb_dim");
-    o.hidden = j.at("hidden");
-    o.vocab = j.at("vocab");
+    auto field = [&](const char* key) { return static_cast<int>(json_int(j.at(key), key, kIntMin, kIntMax)); };
+    o.in_channels = field("in_channels");
+    o.window = field("window");
+    o.enc_channels = json_ints(j.at("enc_channels"), "enc_channels", kIntMin, kIntMax);
+    o.kernel = field("kernel");
+    o.stride = field("stride");
+    o.m_dim = field("m_dim");
+    o.emb_dim = field("emb_dim");
+    o.hidden = field("hidden");
+    o.vocab = field("vocab");
     o.dropout = j.value("dropout", 0.0);
     o.decoder = j.value("decoder", std::string("gru"));
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument("CAUPredictorOptions: bad config JSON (" + json_error_text(e) + ")");
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("CAUPredictorOptions: bad config JSON (") + e.what() + ")");
   }
   o.validate();
   return o;

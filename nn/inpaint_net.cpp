@@ -3,15 +3,18 @@
 #include "nn/inpaint_net.h"
 
 #include <array>
+#include <limits>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_error.h"
+#include "core/json_read.h"
 
 namespace choreo::nn {
 
 namespace {
+
+constexpr long long kIntMin = std::numeric_limits<int>::min(), kIntMax = std::numeric_limits<int>::max();
 
 void need(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("InpaintNetOptions: " + what);
@@ -86,17 +89,20 @@ InpaintNetOptions InpaintNetOptions::from_json(const std::string& s) {
   InpaintNetOptions o;
   try {
     nlohmann::json j = nlohmann::json::parse(s);
-    o.params = j.at("params");
-    o.frames = j.at("frames");
-    o.feat = j.at("feat");
-    o.feat_pad = j.at("feat_pad");
-    o.hidden = j.at("hidden");
-    o.frame_layers = j.at("frame_layers");
-    o.kernel = j.at("kernel");
-    o.unet_channels = j.at("unet_channels").get<std::vector<int>>();
-    o.bottleneck = j.at("bottleneck");
+    auto field = [&](const char* key) { return static_cast<int>(json_int(j.at(key), key, kIntMin, kIntMax)); };
+    o.params = field("params");
+    o.frames = field("frames");
+    o.feat = field("feat");
+    o.feat_pad = field("feat_pad");
+    o.hidden = field("hidden");
+    o.frame_layers = field("frame_layers");
+    o.kernel = field("kernel");
+    o.unet_channels = json_ints(j.at("unet_channels"), "unet_channels", kIntMin, kIntMax);
+    o.bottleneck = field("bottleneck");
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument("InpaintNetOptions: bad config JSON (" + json_error_text(e) + ")");
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("InpaintNetOptions: bad config JSON (") + e.what() + ")");
   }
   o.validate();
   return o;

@@ -2,15 +2,22 @@
 #include "apps/method/choreography.h"
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "core/io.h"
-#include "core/json_error.h"
+#include "core/json_read.h"
+#include "core/text.h"
 
 namespace choreo::method {
+namespace {
+// Frame numbers (25 fps) and dance ids up to a day's worth: room for any song, and no overflow in
+// end_pos - start_pos.
+constexpr long long kMaxFrame = 24 * 3600 * 25;
+}  // namespace
 
 Vocabulary Vocabulary::from_tags(const std::vector<std::string>& cau_tags) {
   Vocabulary v;
@@ -65,11 +72,11 @@ std::vector<ExpertDance> parse_expert_dances(const std::string& text, const std:
       ExpertDance e;
       e.name = d.at("name").get<std::string>();
       e.type = d.at("dance_type").get<std::string>();
-      e.id = d.at("dance_id").get<int>();
-      e.start_frame = d.at("start_pos").get<int>();
-      e.end_frame = d.at("end_pos").get<int>();
+      e.id = static_cast<int>(json_int(d.at("dance_id"), "dance_id", 0, kMaxFrame));
+      e.start_frame = static_cast<int>(json_int(d.at("start_pos"), "start_pos", 0, kMaxFrame));
+      e.end_frame = static_cast<int>(json_int(d.at("end_pos"), "end_pos", 0, kMaxFrame));
       e.movements = d.at("movements").get<std::vector<std::string>>();
-      e.beats = d.at("durations").get<std::vector<int>>();
+      e.beats = json_ints(d.at("durations"), "durations", std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
       if (e.movements.size() != e.beats.size())
         throw std::runtime_error("movements and durations differ in length");
       if (e.end_frame <= e.start_frame) throw std::runtime_error("end_pos is not after start_pos");
@@ -77,7 +84,9 @@ std::vector<ExpertDance> parse_expert_dances(const std::string& text, const std:
         if (b <= 0 || b > 64) throw std::runtime_error("a duration of " + std::to_string(b) + " beats");
       out.push_back(std::move(e));
     } catch (const std::exception& ex) {
-      throw std::runtime_error(path + ": dance " + d.value("name", std::string("?")) + ": " + json_error_text(ex));
+      const bool named = d.is_object() && d.contains("name") && d["name"].is_string();
+      throw std::runtime_error(path + ": dance " + (named ? shown(d["name"].get<std::string>()) : std::string("?")) + ": " +
+                               json_error_text(ex));
     }
   }
   return out;

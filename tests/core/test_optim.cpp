@@ -2,6 +2,8 @@
 // gradient clipping. (Step-by-step parity with torch.optim is in tests/nn/test_golden_optim.cpp.)
 #include <catch2/catch.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <filesystem>
 
@@ -147,7 +149,27 @@ TEST_CASE("optim: exported state resumes bit-identically; mismatches are clear e
   Adam reshaped({{"w", wrong}});
   CHECK_THROWS_WITH(reshaped.import_state("optim.", f, f.metadata.at("optim")), Catch::Contains("has shape [3]"));
   CHECK_THROWS_WITH(reshaped.import_state("optim.", f, "{nope"), Catch::Contains("not valid JSON"));
+  // A step count that no integer holds is refused by name (it was cast to long: undefined).
+  nlohmann::json bad = nlohmann::json::parse(f.metadata.at("optim"));
+  bad["state"][0]["step"] = 1e30;
+  Adam big({{"w", w3}});
+  CHECK_THROWS_WITH(big.import_state("optim.", f, bad.dump()), Catch::Contains(path) && Catch::Contains("'step' is 1e+30"));
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("optim: scheduler state with counters no integer holds is refused by name", "[optim]") {
+  Tensor w = Tensor::zeros({1}, true);
+  SGD opt({w}, SGDOptions{1.0});
+  ReduceLROnPlateau sched(opt);
+  nlohmann::json state = nlohmann::json::parse(sched.export_state());
+  CHECK_NOTHROW(sched.import_state(state.dump(), "ck"));
+  for (const char* key : {"num_bad_epochs", "cooldown_counter", "last_epoch"}) {
+    nlohmann::json bad = state;
+    bad[key] = 1e20;
+    CHECK_THROWS_WITH(sched.import_state(bad.dump(), "ck"), Catch::StartsWith("ck: scheduler state: '" + std::string(key) + "' is 1e+20"));
+    bad[key] = 2.5;
+    CHECK_THROWS_WITH(sched.import_state(bad.dump(), "ck"), Catch::Contains("not an integer"));
+  }
 }
 
 TEST_CASE("optim: ReduceLROnPlateau counts bad epochs, reduces, cools down and respects min_lr", "[optim]") {

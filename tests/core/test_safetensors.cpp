@@ -157,6 +157,9 @@ TEST_CASE("safetensors: corrupt headers give one-line errors naming the problem"
   expect_error(p, "twice");
   spit(p, make_file(R"({"a":{"dtype":"I64","shape":[1],"data_offsets":[0,8]}})", data8));
   expect_error(p, "unsupported dtype");
+  // A name or dtype with a line break in it is shown escaped: the message stays one line.
+  spit(p, make_file(R"({"a\nb":{"dtype":"I\n64","shape":[1],"data_offsets":[0,8]}})", data8));
+  expect_error(p, "tensor 'a\\nb': unsupported dtype 'I\\n64'");
   spit(p, make_file(R"({"a":{"shape":[2],"data_offsets":[0,8]}})", data8));
   expect_error(p, "dtype");
   spit(p, make_file(R"({"a":{"dtype":"F32","shape":"2","data_offsets":[0,8]}})", data8));

@@ -60,3 +60,32 @@ TEST_CASE("stratified_folds deals whole dances so every fold and every type is b
   CHECK_THROWS_WITH(stratified_folds(ptrs(d), 1), Catch::Contains("k = 1"));
   CHECK_THROWS_WITH(stratified_folds(ptrs(d), 27), Catch::Contains("27"));
 }
+
+TEST_CASE("choreography JSON: malformed dances are refused naming the file and the dance", "[method]") {
+  const std::string ok =
+      R"([{"name":"DANCE_C_1","dance_type":"C","dance_id":1,"start_pos":10,"end_pos":410,"movements":["C-1-1","C-2-1"],"durations":[4,8.0]}])";
+  const std::vector<ExpertDance> d = parse_expert_dances(ok, "C.json");
+  REQUIRE(d.size() == 1);
+  CHECK(d[0].total_beats() == 12);
+  CHECK(d[0].beat_period_s() == Approx(400 / 25.0 / 12));
+  auto error = [](const std::string& text) {
+    try {
+      parse_expert_dances(text, "C.json");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  // A dance that is not an object: the error names it "?" (finding its name threw before).
+  CHECK_THAT(error("[1]"), Catch::StartsWith("C.json: dance ?: "));
+  CHECK_THAT(error(R"([{"name":"D","dance_type":"C","dance_id":1e20,"start_pos":0,"end_pos":1,"movements":[],"durations":[]}])"),
+             Catch::StartsWith("C.json: dance D: 'dance_id' is 1e+20"));
+  // Frames whose difference overflows an int.
+  CHECK_THAT(error(R"([{"name":"D","dance_type":"C","dance_id":1,"start_pos":-2147483648,"end_pos":2147483647,"movements":[],"durations":[]}])"),
+             Catch::Contains("'start_pos' is -2147483648"));
+  // A name with a line break is shown escaped, so the message stays on one line.
+  const std::string multi = error(R"([{"name":"a\nb","dance_type":"C","dance_id":1,"start_pos":0,"end_pos":1,"movements":["X"],"durations":[0]}])");
+  CHECK_THAT(multi, Catch::StartsWith("C.json: dance a\\nb: a duration of 0 beats"));
+  CHECK(multi.find('\n') == std::string::npos);
+  CHECK_THAT(error("[{"), Catch::StartsWith("C.json: not valid JSON (") && !Catch::Contains("[json.exception"));
+}
