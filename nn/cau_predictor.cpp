@@ -32,11 +32,28 @@ void CAUPredictorOptions::validate() const {
   for (int c : enc_channels) need(c > 0 && c <= 4096, "enc_channels entries must be in [1, 4096]");
   need(kernel > 0 && kernel % 2 == 1 && kernel <= 63, "kernel must be odd, in [1, 63]");
   need(stride > 0 && stride <= 16, "stride must be in [1, 16]");
-  need(m_dim > 0 && emb_dim > 0 && hidden > 0, "m_dim, emb_dim and hidden must be positive");
-  need(vocab >= 4, "vocab must hold at least one CAU plus SOD, EOD, NIL");
+  need(m_dim > 0 && m_dim <= 4096 && emb_dim > 0 && emb_dim <= 4096 && hidden > 0 && hidden <= 4096,
+       "m_dim, emb_dim and hidden must be in [1, 4096]");
+  need(vocab >= 4 && vocab <= 100000, "vocab must hold at least one CAU plus SOD, EOD, NIL, and at most 100000 units");
   need(dropout >= 0 && dropout < 1, "dropout must be in [0, 1)");
   need(decoder == "gru" || decoder == "mlp" || decoder == "music", "decoder must be gru, mlp or music");
   need(enc_out_length() > 0, "window too short for the encoder");
+}
+
+std::int64_t CAUPredictorOptions::parameter_count() const {
+  validate();
+  // The constructor below, layer by layer (every layer has a bias).
+  std::int64_t n = 0, cin = in_channels;
+  for (int c : enc_channels) {
+    n += cin * c * kernel + c;  // Conv1d
+    cin = c;
+  }
+  const std::int64_t M = m_dim, E = emb_dim, H = hidden, V = vocab, F = M + E;
+  n += cin * enc_out_length() * M + M;  // the encoder's Linear on the flattened features
+  if (decoder != "music") n += V * E + F * F + F;  // Embedding, fuse Linear
+  if (decoder == "gru") n += 3 * H * F + 3 * H * H + 6 * H;
+  else n += (decoder == "music" ? M : F) * H + H;
+  return n + H * V + V;  // out
 }
 
 std::string CAUPredictorOptions::to_json() const {

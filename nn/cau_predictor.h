@@ -12,6 +12,7 @@
 // Dims: B sequences, T CAU steps, C = 14 feature channels, W = 1000 window frames, M = 64, E = 128,
 // H = 64 hidden, V = vocabulary.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -45,6 +46,9 @@ struct CAUPredictorOptions {
   int nil() const { return vocab - 1; }
   int enc_out_length() const;                  // 32 for the defaults
   void validate() const;                       // throws std::invalid_argument naming the option
+  // Parameters the model these options describe holds (validated options; no allocation), so a
+  // loader can compare a file's options with its tensors before building a model that size.
+  std::int64_t parameter_count() const;
   std::string to_json() const;
   static CAUPredictorOptions from_json(const std::string& json);  // throws on a bad/missing field
 };

@@ -70,12 +70,39 @@ void InpaintNetOptions::validate() const {
   for (int c : unet_channels) need(c > 0 && c <= 4096, "unet_channels entries must be in [1, 4096]");
   need(bottleneck > 0 && bottleneck <= 4096, "bottleneck must be in [1, 4096]");
   const int div = 1 << unet_channels.size();
-  need(frames > 0 && frames % div == 0, "frames must be a positive multiple of 2^levels = " + std::to_string(div));
-  need(feat > 0 && feat_pad >= feat && feat_pad % div == 0,
-       "feat_pad must be >= feat and a multiple of 2^levels = " + std::to_string(div));
+  need(frames > 0 && frames <= 65536 && frames % div == 0,
+       "frames must be a multiple of 2^levels = " + std::to_string(div) + " in [1, 65536]");
+  need(feat > 0 && feat_pad >= feat && feat_pad <= 4096 && feat_pad % div == 0,
+       "feat_pad must be >= feat, at most 4096 and a multiple of 2^levels = " + std::to_string(div));
   need(hidden > 0 && hidden <= 4096, "hidden must be in [1, 4096]");
   need(frame_layers >= 1 && frame_layers <= 64, "frame_layers must be in [1, 64]");
   need(kernel > 0 && kernel % 2 == 1 && kernel <= 63, "kernel must be odd, in [1, 63]");
+}
+
+std::int64_t InpaintNetOptions::parameter_count() const {
+  validate();
+  // The constructors below, layer by layer (every layer has a bias).
+  auto conv1d_stack = [&](std::int64_t cin, std::int64_t cout) {
+    std::int64_t n = 0;
+    for (int i = 0; i < frame_layers; ++i) {
+      const std::int64_t a = i == 0 ? cin : hidden, b = i == frame_layers - 1 ? cout : hidden;
+      n += a * b * kernel + b;
+    }
+    return n;
+  };
+  auto double_conv = [](std::int64_t cin, std::int64_t cout) { return cin * cout * 9 + cout + cout * cout * 9 + cout; };
+  std::int64_t n = conv1d_stack(params, feat) + conv1d_stack(feat, params), cin = 1;
+  for (int c : unet_channels) {
+    n += double_conv(cin, c);
+    cin = c;
+  }
+  n += double_conv(cin, bottleneck);
+  cin = bottleneck;
+  for (auto it = unet_channels.rbegin(); it != unet_channels.rend(); ++it) {
+    n += cin * *it * 4 + *it + double_conv(2 * *it, *it);  // ConvTranspose2d(k = 2), then the double conv
+    cin = *it;
+  }
+  return n + unet_channels.front() + 1;  // head: 1x1 Conv2d to one channel
 }
 
 std::string InpaintNetOptions::to_json() const {

@@ -18,6 +18,7 @@
 // reference's default).
 // Dims: N batch, T frames, P parameters per frame, F = 84 features, Fp = 96 padded.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,6 +41,8 @@ struct InpaintNetOptions {
   // skeleton sets params = 4·(J − 1) afterwards) or "root" (P = 7); plan "flat32" or "32-64-128-256".
   static InpaintNetOptions preset(const std::string& part, const std::string& plan = "flat32");
   void validate() const;
+  // Parameters the net these options describe holds (validated options; no allocation).
+  std::int64_t parameter_count() const;
   std::string to_json() const;
   static InpaintNetOptions from_json(const std::string& json);
 };

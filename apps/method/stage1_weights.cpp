@@ -76,6 +76,7 @@ Stage1Model stage1_model_from(const SafetensorsFile& f) {
   }
   if (o.vocab != p.vocab.size() || static_cast<int>(p.unit_beats.size()) != o.vocab)
     throw std::runtime_error(path + ": vocabulary metadata does not match the model");
+  check_parameter_count(path, o.parameter_count(), f);
   Generator gen(0);
   p.model = std::make_unique<nn::CAUPredictor>(o, gen);
   p.model->load_state_dict(f);

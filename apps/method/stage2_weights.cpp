@@ -33,6 +33,7 @@ std::unique_ptr<nn::InpaintNet> inpaint_net_from(const SafetensorsFile& f) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(f.path + ": bad 'options' metadata: " + e.what());
   }
+  check_parameter_count(f.path, o.parameter_count(), f);
   Generator gen(0);
   auto net = std::make_unique<nn::InpaintNet>(o, gen);
   net->load_state_dict(f);

@@ -20,6 +20,14 @@ std::string params_checksum(const nn::Module& m) {
   return hex64(h);
 }
 
+void check_parameter_count(const std::string& path, std::int64_t expected, const SafetensorsFile& file) {
+  std::int64_t held = 0;
+  for (const auto& [name, t] : file.tensors) held += t.numel();
+  if (held != expected)
+    throw std::runtime_error(path + ": the 'options' metadata describe a model of " + std::to_string(expected) +
+                             " parameters, but the file holds " + std::to_string(held) + " values");
+}
+
 void check_loaded_params(const std::string& path, const nn::Module& m, const std::map<std::string, std::string>& metadata) {
   for (const auto& [name, p] : m.named_parameters())
     for (index_t i = 0; i < p.numel(); ++i)

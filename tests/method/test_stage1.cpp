@@ -188,3 +188,26 @@ TEST_CASE("stage-1 weights: vocabulary and unit beats travel with the parameters
   CHECK_THROWS_WITH(load_stage1_model(path), Catch::Contains("SOD, EOD, NIL"));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("stage-1 weights: options describing a model the file does not hold are refused before it is built", "[method]") {
+  const Vocabulary v = Vocabulary::from_tags({"T-1-1"});
+  Generator gen(6);
+  nn::CAUPredictor model(tiny_options(v.size()), gen);
+  const std::string path = (std::filesystem::temp_directory_path() / "choreo_test_stage1_options.safetensors").string();
+  save_stage1_model(path, model, v, {{"T-1-1", 4}});
+  SafetensorsFile f = load_safetensors(path);
+  std::filesystem::remove(path);
+  CHECK_NOTHROW(stage1_model_from(f));
+  // A few bytes of metadata asking for a 4096-wide, 4096-channel model (billions of parameters):
+  // refused by its parameter count, not by running out of memory.
+  nn::CAUPredictorOptions big = model.options;
+  big.hidden = big.m_dim = big.emb_dim = 4096;
+  big.enc_channels = {4096, 4096};
+  f.metadata["options"] = big.to_json();
+  CHECK_THROWS_WITH(stage1_model_from(f), Catch::StartsWith(path + ": the 'options' metadata describe a model of ") &&
+                                              Catch::Contains("but the file holds"));
+  big = model.options;
+  big.hidden = 1 << 20;
+  f.metadata["options"] = big.to_json();
+  CHECK_THROWS_WITH(stage1_model_from(f), Catch::StartsWith(path + ": bad 'options' metadata") && Catch::Contains("hidden"));
+}

@@ -97,3 +97,23 @@ TEST_CASE("stage-2 weights: bad options metadata is refused naming the file", "[
     CHECK_THROWS_WITH(inpaint_net_from(f), Catch::StartsWith(path + ": bad 'options' metadata: ") && !Catch::Contains("[json.exception"));
   }
 }
+
+TEST_CASE("stage-2 weights: options describing a net the file does not hold are refused before it is built", "[method]") {
+  Generator gen(7);
+  nn::InpaintNetOptions o = nn::InpaintNetOptions::preset("root", "flat32");
+  const std::string path = (std::filesystem::temp_directory_path() / "choreo_test_stage2_count.safetensors").string();
+  nn::InpaintNet(o, gen).save(path, {{"options", o.to_json()}});
+  SafetensorsFile f = load_safetensors(path);
+  std::filesystem::remove(path);
+  nn::InpaintNetOptions big = o;
+  big.hidden = 4096;
+  big.frame_layers = 64;
+  big.kernel = 63;
+  f.metadata["options"] = big.to_json();
+  CHECK_THROWS_WITH(inpaint_net_from(f), Catch::StartsWith(path + ": the 'options' metadata describe a model of ") &&
+                                             Catch::Contains("but the file holds"));
+  big = o;
+  big.frames = 1 << 30;
+  f.metadata["options"] = big.to_json();
+  CHECK_THROWS_WITH(inpaint_net_from(f), Catch::StartsWith(path + ": bad 'options' metadata") && Catch::Contains("frames"));
+}

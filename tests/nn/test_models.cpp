@@ -72,6 +72,61 @@ TEST_CASE("nn: InpaintNet has torch_ref's names and shapes for both parts and bo
   CHECK_THROWS_WITH(InpaintNetOptions::preset("joint", "64"), Catch::Contains("unknown U-Net plan"));
 }
 
+TEST_CASE("nn: the options' parameter_count is what the built model holds", "[nn][models]") {
+  auto held = [](const Module& m) {
+    std::int64_t n = 0;
+    for (const auto& [name, p] : m.named_parameters()) n += p.numel();
+    return n;
+  };
+  Generator gen(5);
+  for (const char* decoder : {"gru", "mlp", "music"}) {
+    CAUPredictorOptions o;
+    o.decoder = decoder;
+    CHECK(o.parameter_count() == held(CAUPredictor(o, gen)));
+    o.window = 77;
+    o.enc_channels = {3, 5};
+    o.kernel = 3;
+    o.stride = 3;
+    o.m_dim = 6;
+    o.emb_dim = 4;
+    o.hidden = 9;
+    o.vocab = 11;
+    CHECK(o.parameter_count() == held(CAUPredictor(o, gen)));
+  }
+  for (const char* part : {"joint", "root"})
+    for (const char* plan : {"flat32", "32-64-128-256"}) {
+      const InpaintNetOptions o = InpaintNetOptions::preset(part, plan);
+      CHECK(o.parameter_count() == held(InpaintNet(o, gen)));
+    }
+  InpaintNetOptions o;
+  o.params = 5;
+  o.frames = 8;
+  o.feat = 3;
+  o.feat_pad = 4;
+  o.hidden = 6;
+  o.frame_layers = 2;
+  o.kernel = 5;
+  o.unet_channels = {3, 7};
+  o.bottleneck = 4;
+  CHECK(o.parameter_count() == held(InpaintNet(o, gen)));
+  o.hidden = 1 << 20;
+  CHECK_THROWS_AS(o.parameter_count(), std::invalid_argument);  // validated, as the constructor does
+}
+
+TEST_CASE("nn: options JSON with a number no int holds is refused naming the field", "[nn][models]") {
+  nlohmann::json c = nlohmann::json::parse(CAUPredictorOptions().to_json());
+  c["window"] = 1e20;
+  CHECK_THROWS_WITH(CAUPredictorOptions::from_json(c.dump()), Catch::Contains("'window' is 1e+20, not an integer"));
+  c["window"] = 1000;
+  c["enc_channels"][1] = 32.5;
+  CHECK_THROWS_WITH(CAUPredictorOptions::from_json(c.dump()), Catch::Contains("'enc_channels[1]' is 32.5"));
+  c["enc_channels"][1] = 32.0;  // a whole number written with a point is still that number
+  CHECK(CAUPredictorOptions::from_json(c.dump()).to_json() == CAUPredictorOptions().to_json());
+  nlohmann::json i = nlohmann::json::parse(InpaintNetOptions().to_json());
+  i["hidden"] = -1e19;
+  CHECK_THROWS_WITH(InpaintNetOptions::from_json(i.dump()), Catch::Contains("'hidden' is -1e+19"));
+}
+
 TEST_CASE("nn: default initialisation follows PyTorch's distributions", "[nn][init]") {
   Generator gen(3);
   Linear lin(LinearOptions(2048, 64), gen);
