@@ -1,6 +1,6 @@
 // Hostile motion packs and beat lists: out-of-range index fields, corrupt or swapped clip files,
 // duplicate and unsafe tags (refused by the writer before it writes anything, and by the reader),
-// and beats too close together for stitching.
+// beats too close together for stitching, and --cau lists with no or unsafe tags.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io.h"
+#include "motion/cau_list.h"
 #include "motion/motion_pack.h"
 #include "motion/stitch.h"
 #include "tests/motion/synthetic_library.h"
@@ -137,4 +138,12 @@ TEST_CASE("pack: the shipped pack loads and every clip decodes") {
   const MotionPack pack = MotionPack::load(choreo::test::source_dir() + "/assets/pack");
   REQUIRE(pack.caus().size() > 100);
   for (const auto& t : pack.caus()) CHECK(pack.clip(t).frames() == pack.info(t).frames);
+}
+
+TEST_CASE("pack: a --cau list splits on commas and white space, and refuses what is not a CAU tag") {
+  CHECK(parse_cau_list("C-1-1, C-2-1\r\nR-1-1\t,,W-3-2\n", "list") == std::vector<std::string>{"C-1-1", "C-2-1", "R-1-1", "W-3-2"});
+  CHECK_THROWS_WITH(parse_cau_list(" ,\n\t", "list.txt"), Catch::StartsWith("list.txt: no CAU tags"));
+  CHECK_THROWS_WITH(parse_cau_list("C-1-1,../clips", "list.txt"), Catch::StartsWith("list.txt: entry 2: ") && Catch::Contains("'../clips'"));
+  CHECK_THROWS_WITH(parse_cau_list("1-C-1", "option --cau"), Catch::StartsWith("option --cau: entry 1: ") && Catch::Contains("letter"));
+  CHECK_THROWS_AS(parse_cau_list(std::string("C-1-1\0x", 7), "list"), std::invalid_argument);
 }
