@@ -247,7 +247,7 @@ MotionPack MotionPack::parse(const std::string& dir, const std::string& index_te
     auto read_skel = [&](const std::string& what, const json& names, const json& parents, const json& off, const json& ends) {
       Skeleton s;
       s.names = names.get<std::vector<std::string>>();
-      s.parents = parents.get<std::vector<int>>();
+      s.parents = json_ints(parents, what + " parents", -1, 1 << 20);
       s.offsets = unvecs(off);
       s.end_sites = unvecs(ends);
       check_dance_hierarchy(s, what);

@@ -68,6 +68,7 @@ TEST_CASE("pack: index fields out of range are refused naming index.json") {
       {"joint dropped", [](json& i) { i["skeleton"]["names"].erase(20); i["skeleton"]["parents"].erase(20); }, "21-joint"},
       {"capture offset", [](json& i) { i["captures"]["synth"]["offsets_mm"][2] = json::array({0, 0, nullptr}); }, "index.json"},
       {"old version", [](json& i) { i["version"] = 1; }, "version"},
+      {"huge parent", [](json& i) { i["skeleton"]["parents"][3] = 6e81; }, "skeleton parents[3]' is 6e+81"},
   };
   for (const Case& c : cases) {
     const std::string dir = edited_pack("packfield", c.edit);
