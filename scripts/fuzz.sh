@@ -7,6 +7,9 @@
 #   bash scripts/fuzz.sh --only bvh       # one target (repeatable; with either of the above)
 #   bash scripts/fuzz.sh --list           # the target names
 #
+# FUZZ_OPT (-O0 or -O1) overrides the build's optimisation: -O0 for the brief run, -O1 for
+# --minutes (switching rebuilds).
+#
 # The build, the corpora (kept between runs) and any crash reproducers live in FUZZ_BUILD
 # (default ${TMPDIR:-/tmp}/choreo-fuzz). Prints per target the inputs executed; exits non-zero if
 # any target finds a crash, leak, hang or sanitizer report (the reproducer's path is printed).
@@ -35,17 +38,21 @@ for t in $TARGETS; do
   [[ " $ALL " == *" $t "* ]] || { echo "fuzz.sh: no fuzz target '$t' (targets: $ALL)" >&2; exit 2; }
 done
 set -- $TARGETS
+# A brief run spends more of its time building than fuzzing: -O0 builds in about half the time.
+# A long run builds -O1, several times the executions per second. FUZZ_OPT overrides either.
 if [ -n "$MINUTES" ]; then
   PER=$(( MINUTES * 60 ))
+  OPT="${FUZZ_OPT:--O1}"
 else
   PER=$(( ${FUZZ_SECONDS:-60} / $# ))
   [ "$PER" -ge 1 ] || PER=1
+  OPT="${FUZZ_OPT:--O0}"
 fi
 
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S . -B "$BUILD" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCHOREO_FUZZ=ON -DCHOREO_OPENMP=OFF "${launcher[@]}" >/dev/null
+  -DCHOREO_FUZZ=ON -DCHOREO_FUZZ_OPT="$OPT" -DCHOREO_OPENMP=OFF "${launcher[@]}" >/dev/null
 bins=(fuzz_seeds)
 for t in $TARGETS; do bins+=("fuzz_$t"); done
 cmake --build "$BUILD" -j2 --target "${bins[@]}"

@@ -6,9 +6,12 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CHOREO_FUZZ needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
 endif()
 set(S ${CMAKE_SOURCE_DIR})
-# -O1 and line tables only: the build is part of CI's time budget, and a stack trace needs no more.
-set(FUZZ_COMPILE -O1 -gline-tables-only -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer)
+# Line tables only: a stack trace needs no more. CHOREO_FUZZ_OPT trades build time for speed:
+# scripts/fuzz.sh builds -O0 for CI's brief run (the JSON-heavy sources compile in half the time)
+# and -O1 for long runs (several times the executions per second).
+set(CHOREO_FUZZ_OPT "-O1" CACHE STRING "Optimisation of the fuzz build (-O0 or -O1)")
+set(FUZZ_COMPILE ${CHOREO_FUZZ_OPT} -gline-tables-only -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
 function(choreo_fuzz_lib name)
   add_library(${name} STATIC ${ARGN})

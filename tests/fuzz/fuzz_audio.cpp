@@ -1,6 +1,6 @@
-// libFuzzer target: audio decoding through libsndfile (audio/decode.h: load_audio, which decodes
-// and resamples to 44.1 kHz). The decoder reads files, so each input is written to one temporary
-// file first; odd-sized inputs are decoded with allow_truncated set.
+// libFuzzer target: audio decoding through libsndfile (audio/decode.h: decode_audio, the wrapper
+// that checks the header's promises, truncation and the samples). The decoder reads files, so each
+// input is written to one temporary file first; odd-sized inputs are decoded with allow_truncated.
 #include <unistd.h>
 
 #include <cstdint>
@@ -33,7 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   opt.allow_truncated = size % 2 == 1;
   choreo::fuzz::expect_clean_refusal(path, data, size, [&] {
     choreo::audio::DecodedInfo info;
-    choreo::audio::load_audio(path, &info, opt);
+    choreo::audio::decode_audio(path, &info, opt);
   });
   return 0;
 }
