@@ -10,11 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/json_read.h"
 #include "motion/kinematic_beats.h"
 #include "motion/motion_pack.h"
 #include "motion/solver.h"
 #include "motion/time_warp.h"
-#include "core/json_read.h"
 
 namespace choreo::motion {
 namespace fs = std::filesystem;

@@ -13,6 +13,9 @@
 namespace choreo::motion {
 namespace {
 
+// 80 fps frames in a day: far beyond any capture, and small enough for the clip cutter's int counts.
+constexpr double kMaxCaptureFrame = 24 * 3600 * 80;
+
 std::vector<std::string> split_csv(const std::string& line) {
   std::vector<std::string> out;
   std::string cur;
@@ -74,6 +77,9 @@ std::vector<CauRow> parse_movement_intervals(const std::string& text, const std:
     }
     r.start_frame = parse_number(f[static_cast<size_t>(c_start)], path, n, "start_frame");
     r.end_frame = parse_number(f[static_cast<size_t>(c_end)], path, n, "end_frame");
+    if (r.end_frame > kMaxCaptureFrame)
+      throw std::runtime_error(path + ": line " + std::to_string(n) + ": end_frame " + f[static_cast<size_t>(c_end)] +
+                               " is beyond any capture (more than " + std::to_string(kMaxCaptureFrame) + " frames)");
     if (r.start_frame < 0 || r.end_frame <= r.start_frame + 1)
       throw std::runtime_error(path + ": line " + std::to_string(n) + ": frame range " + f[static_cast<size_t>(c_start)] + ".." + f[static_cast<size_t>(c_end)] + " is empty or negative");
     const std::string& b = f[static_cast<size_t>(c_beats)];
