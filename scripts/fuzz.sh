@@ -67,19 +67,21 @@ for t in $TARGETS; do
   log="$BUILD/fuzz_$t.log"
   echo "== fuzz_$t for ${PER}s"
   rc=0
+  start=$SECONDS
   ASAN_OPTIONS=detect_leaks=1 "$BUILD/tests/fuzz/fuzz_$t" "$BUILD/corpus/$t" "$BUILD/seeds/$t" \
     -max_total_time="$PER" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
     -artifact_prefix="$BUILD/crashes/$t-" -print_final_stats=1 >"$log" 2>&1 || rc=$?
+  took=$(( SECONDS - start ))
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
   if [ "$rc" -ne 0 ]; then
     tail -n 40 "$log"
     artifact=$(sed -n 's/.*Test unit written to //p' "$log" | tail -n 1)
-    echo "fuzz_$t: FAILED (exit $rc) after ${runs:-?} runs; reproducer: ${artifact:-none written}; log: $log"
+    echo "fuzz_$t: FAILED (exit $rc) after ${runs:-?} runs in ${took}s; reproducer: ${artifact:-none written}; log: $log"
     failed+=("$t")
-    summary+=("$(printf '%-18s %8ss %12s runs  CRASH %s' "$t" "$PER" "${runs:-?}" "${artifact:-}")")
+    summary+=("$(printf '%-18s %6ss %12s runs  CRASH %s' "$t" "$took" "${runs:-?}" "${artifact:-}")")
   else
-    echo "fuzz_$t: ${runs:-?} runs, no crash"
-    summary+=("$(printf '%-18s %8ss %12s runs  ok' "$t" "$PER" "${runs:-?}")")
+    echo "fuzz_$t: ${runs:-?} runs in ${took}s, no crash"
+    summary+=("$(printf '%-18s %6ss %12s runs  ok' "$t" "$took" "${runs:-?}")")
   fi
 done
 echo "== fuzz summary (build and crashes in $BUILD)"
