@@ -148,7 +148,10 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
   std::vector<float> buf(static_cast<size_t>(block * ch));
   Audio out;
   out.sample_rate = si.samplerate;
-  if (si.frames > 0 && si.frames < (sf_count_t(1) << 34)) out.samples.reserve(size_t(si.frames));
+  // Reserve what the header announces, but never more than the file could plausibly hold (a
+  // header's length is a claim: a 94-byte FLAC may announce 2^34 frames).
+  const sf_count_t plausible = std::max<sf_count_t>(sf_count_t(1) << 20, sf_count_t(bytes) * 16);
+  if (si.frames > 0) out.samples.reserve(size_t(std::min<sf_count_t>(si.frames, plausible)));
   const float inv = 1.0f / float(ch);
   for (;;) {
     const sf_count_t got = sf_readf_float(sf.f, buf.data(), block);

@@ -3,8 +3,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "audio/decode.h"
 #include "audio/features.h"
@@ -91,6 +93,31 @@ TEST_CASE("bad input: truncated FLAC is an error, or the decoded part when allow
   INFO(early);
   CHECK((early.find("early.flac: truncated") != std::string::npos || early.find("early.flac: looks like FLAC") != std::string::npos ||
          early.find("early.flac: FLAC file with no decodable audio: truncated") != std::string::npos));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("bad input: a tiny FLAC whose header claims billions of frames is truncated, not an allocation") {
+  const std::string dir = choreo::test::make_temp_dir("flaclen");
+  const std::vector<float> x(2000, 0.25f);
+  choreo::test::write_audio(dir + "/short.flac", x, 8000, 1, SF_FORMAT_FLAC | SF_FORMAT_PCM_16);
+  std::string bytes;
+  {
+    std::ifstream in(dir + "/short.flac", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  REQUIRE(bytes.compare(0, 4, "fLaC") == 0);
+  // STREAMINFO's 36-bit total sample count ends at byte 25 (after the rate, channels and depth).
+  const std::uint64_t claimed = (std::uint64_t{1} << 34) - 1;
+  std::uint64_t field = 0;
+  for (int i = 0; i < 8; ++i) field = field << 8 | static_cast<unsigned char>(bytes[static_cast<size_t>(18 + i)]);
+  field = (field & ~((std::uint64_t{1} << 36) - 1)) | claimed;
+  for (int i = 7; i >= 0; --i, field >>= 8) bytes[static_cast<size_t>(18 + i)] = static_cast<char>(field & 0xFF);
+  {
+    std::ofstream out(dir + "/claims.flac", std::ios::binary);
+    out << bytes;
+  }
+  // 2^34 frames would be 64 GiB of floats if reserved up front.
+  CHECK_THAT(error_of(dir + "/claims.flac"), Catch::StartsWith(dir + "/claims.flac: truncated"));
   fs::remove_all(dir);
 }
 
