@@ -19,6 +19,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/json_read.h"
+#include "core/text.h"
+
 namespace choreo {
 
 namespace {
@@ -114,7 +117,7 @@ const Tensor* SafetensorsFile::find(const std::string& name) const {
 
 const Tensor& SafetensorsFile::at(const std::string& name) const {
   if (const Tensor* t = find(name)) return *t;
-  throw std::runtime_error(path + ": no tensor named '" + name + "'");
+  throw std::runtime_error(path + ": no tensor named '" + shown(name) + "'");
 }
 
 // ---- writing ------------------------------------------------------------------------------------
@@ -196,16 +199,21 @@ void save_safetensors(const std::string& path, const std::vector<std::pair<std::
 
 SafetensorsFile load_safetensors(const std::string& path) {
   const std::vector<char> bytes = read_all(path);
-  const std::uint64_t fsize = bytes.size();
+  return parse_safetensors(bytes.data(), bytes.size(), path);
+}
+
+SafetensorsFile parse_safetensors(const void* file_bytes, size_t size, const std::string& path) {
+  const char* bytes = static_cast<const char*>(file_bytes);
+  const std::uint64_t fsize = size;
   if (fsize < 8) fail(path, "too short for a safetensors file (" + std::to_string(fsize) + " bytes, need 8 + header)");
   std::uint64_t hlen = 0;
-  for (int i = 0; i < 8; ++i) hlen |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[static_cast<size_t>(i)])) << (8 * i);
+  for (int i = 0; i < 8; ++i) hlen |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
   if (hlen == 0) fail(path, "header length is 0");
   if (hlen > kMaxHeaderBytes) fail(path, "header length " + std::to_string(hlen) + " is absurd (limit 100 MiB)");
   if (hlen > fsize - 8)
     fail(path, "header length " + std::to_string(hlen) + " exceeds the file size (" + std::to_string(fsize) +
                    " bytes): truncated or not a safetensors file");
-  const char* hbeg = bytes.data() + 8;
+  const char* hbeg = bytes + 8;
   const std::uint64_t data_size = fsize - 8 - hlen;
   const char* data = hbeg + hlen;
 
@@ -221,11 +229,9 @@ SafetensorsFile load_safetensors(const std::string& path) {
   try {
     header = ojson::parse(hbeg, hbeg + hlen, cb);
   } catch (const std::exception& e) {
-    std::string what = e.what();
-    if (what.size() > 160) what = what.substr(0, 160) + "...";
-    fail(path, "header is not valid JSON (" + what + ")");
+    fail(path, "header is not valid JSON (" + json_error_text(e) + ")");
   }
-  if (!duplicate.empty()) fail(path, "header names '" + duplicate + "' twice");
+  if (!duplicate.empty()) fail(path, "header names '" + shown(duplicate) + "' twice");
   if (!header.is_object()) fail(path, "header is not a JSON object");
 
   SafetensorsFile out;
@@ -242,12 +248,12 @@ SafetensorsFile load_safetensors(const std::string& path) {
     if (name == "__metadata__") {
       if (!v.is_object()) fail(path, "__metadata__ is not an object");
       for (auto m = v.begin(); m != v.end(); ++m) {
-        if (!m.value().is_string()) fail(path, "__metadata__ value '" + m.key() + "' is not a string");
+        if (!m.value().is_string()) fail(path, "__metadata__ value '" + shown(m.key()) + "' is not a string");
         out.metadata[m.key()] = m.value().get<std::string>();
       }
       continue;
     }
-    const std::string where = "tensor '" + name + "'";
+    const std::string where = "tensor '" + shown(name) + "'";
     if (!v.is_object()) fail(path, where + ": entry is not an object");
     if (!v.contains("dtype") || !v["dtype"].is_string()) fail(path, where + ": missing or non-string dtype");
     if (!v.contains("shape") || !v["shape"].is_array()) fail(path, where + ": missing or non-array shape");
@@ -257,7 +263,7 @@ SafetensorsFile load_safetensors(const std::string& path) {
     e.name = name;
     e.dtype = v["dtype"].get<std::string>();
     const int esize = dtype_size(e.dtype);
-    if (esize == 0) fail(path, where + ": unsupported dtype '" + e.dtype + "' (F32, F64, F16, BF16 are read)");
+    if (esize == 0) fail(path, where + ": unsupported dtype '" + shown(e.dtype) + "' (F32, F64, F16, BF16 are read)");
     const ojson& shape = v["shape"];
     if (shape.size() > 4) fail(path, where + ": " + std::to_string(shape.size()) + " dims (at most 4 are supported)");
     std::uint64_t numel = 1;
@@ -290,7 +296,7 @@ SafetensorsFile load_safetensors(const std::string& path) {
   std::uint64_t pos = 0;
   for (const Entry* e : order) {
     if (e->begin != pos)
-      fail(path, "tensor '" + e->name + "': data_offsets begin at " + std::to_string(e->begin) + ", expected " +
+      fail(path, "tensor '" + shown(e->name) + "': data_offsets begin at " + std::to_string(e->begin) + ", expected " +
                      std::to_string(pos) + " (gap or overlap)");
     pos = e->end;
   }

@@ -13,6 +13,8 @@
 
 #include "core/io.h"
 #include "core/json_fields.h"
+#include "core/json_read.h"
+#include "core/text.h"
 #include "motion/quat.h"
 
 #ifndef CHOREO_DEFAULT_PACK
@@ -110,7 +112,7 @@ void check_dance_hierarchy(const Skeleton& s, const std::string& what) {
 void check_pack_name(const std::string& name, const std::string& what) {
   bool ok = !name.empty() && name.size() <= 64 && name[0] != '-';
   for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_');
-  if (!ok) throw std::invalid_argument(what + " '" + name + "' is not 1-64 letters, digits, '-' or '_' (not starting with '-')");
+  if (!ok) throw std::invalid_argument(what + " '" + shown(name) + "' is not 1-64 letters, digits, '-' or '_' (not starting with '-')");
 }
 
 void check_cau_tag(const std::string& tag) {
@@ -219,12 +221,18 @@ std::string MotionPack::default_dir() {
 }
 
 MotionPack MotionPack::load(const std::string& dir) {
+  return parse(dir, choreo::read_file(dir + "/index.json"),
+               [&](const std::string& name) { return choreo::read_file(dir + "/" + name); });
+}
+
+MotionPack MotionPack::parse(const std::string& dir, const std::string& index_text,
+                             const std::function<std::string(const std::string& name)>& read_file) {
   const std::string ip = dir + "/index.json";
   MotionPack p;
   p.dir_ = dir;
   json idx;
   try {
-    idx = json::parse(choreo::read_file(ip));
+    idx = json::parse(index_text);
   } catch (const json::exception& e) {
     throw std::runtime_error(ip + ": malformed pack index (" + json_error_words(e) + ")");
   }
@@ -235,12 +243,12 @@ MotionPack MotionPack::load(const std::string& dir) {
                                " (rebuild the pack with `choreo mocap library`)");
     p.fps_ = idx.at("fps").get<double>();
     if (!(p.fps_ >= kMinFps && p.fps_ <= kMaxFps)) throw std::runtime_error("fps " + idx.at("fps").dump() + " is outside 1-1000");
-    p.bits_ = idx.at("quat_bits").get<int>();
+    p.bits_ = static_cast<int>(get_int(idx, "quat_bits", 0, 64));
     if (p.bits_ != kBits) throw std::runtime_error("unsupported quat_bits");
     auto read_skel = [&](const std::string& what, const json& names, const json& parents, const json& off, const json& ends) {
       Skeleton s;
       s.names = names.get<std::vector<std::string>>();
-      s.parents = parents.get<std::vector<int>>();
+      s.parents = json_integers(parents, what + " parents", -1, 1 << 20);
       s.offsets = unvecs(off);
       s.end_sites = unvecs(ends);
       check_dance_hierarchy(s, what);
@@ -257,7 +265,7 @@ MotionPack MotionPack::load(const std::string& dir) {
       if (file.rfind("clips_", 0) != 0 || file.size() <= 10 || file.compare(file.size() - 4, 4, ".bin") != 0)
         throw std::runtime_error("lists '" + file + "', which is not a clips_<type>.bin file");
       check_pack_name(file.substr(6, file.size() - 10), "clip file type");
-      std::string bytes = choreo::read_file(dir + "/" + file);
+      std::string bytes = read_file(file);
       if (static_cast<long long>(bytes.size()) != get_int(f, "bytes", 0, 1ll << 40))
         throw std::runtime_error(dir + "/" + file + ": " + std::to_string(bytes.size()) + " bytes, the index says " + f.at("bytes").dump() + " (truncated or replaced)");
       if (hex64(fnv1a64(bytes)) != f.at("fnv1a64").get<std::string>())

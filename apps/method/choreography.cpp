@@ -1,6 +1,7 @@
 // Readers for the expert choreographies and the CAU list (see choreography.h).
 #include "apps/method/choreography.h"
 
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
@@ -8,6 +9,8 @@
 
 #include "core/io.h"
 #include "core/json_fields.h"
+#include "core/json_read.h"
+#include "core/text.h"
 #include "motion/cau_library.h"
 #include "motion/motion_pack.h"
 
@@ -59,7 +62,7 @@ ExpertDance read_dance(const nlohmann::json& d, const std::string& type) {
   e.name = json_string(d, "name");
   if (e.name.empty()) throw std::invalid_argument("name is empty");
   e.type = json_string(d, "dance_type");
-  if (e.type != type) throw std::invalid_argument("dance_type is '" + e.type + "' in " + type + ".json");
+  if (!type.empty() && e.type != type) throw std::invalid_argument("dance_type is '" + e.type + "' in " + type + ".json");
   e.id = static_cast<int>(json_int(d, "dance_id", 0, kMaxDanceId));
   e.start_frame = static_cast<int>(json_int(d, "start_pos", 0, kMaxMusicFrame - 1));
   e.end_frame = static_cast<int>(json_int(d, "end_pos", 0, kMaxMusicFrame));
@@ -95,10 +98,11 @@ ExpertDance read_dance(const nlohmann::json& d, const std::string& type) {
   return e;
 }
 
-// How a dance is named in messages: its name if it has a usable one, else its position.
+// How a dance is named in messages: its name if it has a usable one (control characters escaped,
+// so the message stays on one line), else its position.
 std::string dance_label(const nlohmann::json& d, size_t i) {
   if (d.is_object() && d.contains("name") && d["name"].is_string() && !d["name"].get<std::string>().empty())
-    return d["name"].get<std::string>();
+    return shown(d["name"].get<std::string>());
   return "dance " + std::to_string(i + 1);
 }
 
@@ -108,29 +112,45 @@ std::vector<ExpertDance> load_expert_dances(const std::string& dir) {
   std::vector<ExpertDance> out;
   for (const char* type : {"C", "R", "T", "W"}) {
     const std::string path = dir + "/choreography/" + type + ".json";
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(read_file(path));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path + ": not valid JSON (" + json_error_words(e) + ")");
-    }
-    if (!j.is_array()) throw std::runtime_error(path + ": expected an array of dances");
-    for (size_t i = 0; i < j.size(); ++i) {
-      try {
-        out.push_back(read_dance(j[i], type));
-      } catch (const std::invalid_argument& ex) {
-        throw std::runtime_error(path + ": " + dance_label(j[i], i) + "/" + ex.what());
-      }
-    }
+    for (ExpertDance& d : parse_expert_dances(read_file(path), path)) out.push_back(std::move(d));
   }
   if (out.empty()) throw std::runtime_error(dir + "/choreography: the four files hold no dance");
   return out;
 }
 
+std::vector<ExpertDance> parse_expert_dances(const std::string& text, const std::string& path) {
+  std::vector<ExpertDance> out;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": not valid JSON (" + json_error_text(e) + ")");
+  }
+  if (!j.is_array()) throw std::runtime_error(path + ": expected an array of dances");
+  // The style the file holds, from its name (<type>.json); a text of another name is not checked
+  // against one.
+  std::string type = std::filesystem::path(path).stem().string();
+  if (type != "C" && type != "R" && type != "T" && type != "W") type.clear();
+  for (size_t i = 0; i < j.size(); ++i) {
+    const nlohmann::json& d = j[i];
+    try {
+      out.push_back(read_dance(d, type));
+    } catch (const std::exception& ex) {
+      throw std::runtime_error(path + ": " + dance_label(d, i) + "/" + json_error_text(ex));
+    }
+  }
+  return out;
+}
+
 std::vector<std::string> load_cau_tags(const std::string& dir, std::map<std::string, int>* beats) {
+  const std::string path = dir + "/movement_interval.csv";
+  return parse_cau_tags(read_file(path), path, beats);
+}
+
+std::vector<std::string> parse_cau_tags(const std::string& text, const std::string& path, std::map<std::string, int>* beats) {
   // The clip library's reader: one parsing rule and one set of bounds for the file.
   std::vector<std::string> tags;
-  for (const motion::CauRow& r : motion::read_movement_intervals(dir + "/movement_interval.csv")) {
+  for (const motion::CauRow& r : motion::parse_movement_intervals(text, path)) {
     tags.push_back(r.tag);
     // The first row with a beat count wins, as in the library (the dataset has a duplicate T-0-0
     // row with none).

@@ -45,7 +45,11 @@ void save_stage1_model(const std::string& path, const nn::CAUPredictor& model, c
 
 Stage1Model load_stage1_model(const std::string& path) {
   require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
-  SafetensorsFile f = load_safetensors(path);
+  return stage1_model_from(load_safetensors(path));
+}
+
+Stage1Model stage1_model_from(const SafetensorsFile& f) {
+  const std::string& path = f.path;
   for (const char* key : {"options", "vocabulary", "unit_beats"})
     if (!f.metadata.count(key))
       throw std::runtime_error(path + ": no '" + key + "' metadata (not a CAU predictor from choreo train-cau)");
@@ -77,6 +81,7 @@ Stage1Model load_stage1_model(const std::string& path) {
   }
   if (o.vocab != p.vocab.size() || static_cast<int>(p.unit_beats.size()) != o.vocab)
     throw std::runtime_error(path + ": vocabulary metadata does not match the model");
+  check_parameter_count(path, o.parameter_count(), f);
   Generator gen(0);
   p.model = std::make_unique<nn::CAUPredictor>(o, gen);
   p.model->load_state_dict(f);

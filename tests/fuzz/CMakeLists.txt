@@ -1,24 +1,72 @@
-# libFuzzer + AddressSanitizer targets for the motion readers (configure with
-# -DCHOREO_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++; scripts/fuzz.sh does it all). The reader sources
-# are compiled into each target so libFuzzer's coverage instrumentation sees them.
+# libFuzzer + AddressSanitizer + UBSan targets, one per parser (configure with -DCHOREO_FUZZ=ON
+# -DCMAKE_CXX_COMPILER=clang++; scripts/fuzz.sh does it all). The parsers' sources are compiled
+# here, instrumented, into small static libraries by area, and only the sources a parser needs are
+# listed: the fuzz build stays small, and each target links just the objects it uses.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CHOREO_FUZZ needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
 endif()
-set(M ${CMAKE_SOURCE_DIR}/motion)
-set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+set(S ${CMAKE_SOURCE_DIR})
+# Line tables only: a stack trace needs no more. CHOREO_FUZZ_OPT trades build time for speed:
+# scripts/fuzz.sh builds -O0 for CI's brief run (the JSON-heavy sources compile in half the time)
+# and -O1 for long runs (several times the executions per second).
+set(CHOREO_FUZZ_OPT "-O1" CACHE STRING "Optimisation of the fuzz build (-O0 or -O1)")
+set(FUZZ_COMPILE ${CHOREO_FUZZ_OPT} -gline-tables-only -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
-function(choreo_fuzzer name)
-  add_executable(${name} ${ARGN})
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE Eigen3::Eigen)
-  target_compile_options(${name} PRIVATE ${FUZZ_FLAGS})
-  target_link_options(${name} PRIVATE ${FUZZ_FLAGS})
+function(choreo_fuzz_lib name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${S})
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+  target_compile_options(${name} PRIVATE ${FUZZ_COMPILE})
 endfunction()
 
-choreo_fuzzer(fuzz_c3d fuzz_c3d.cpp ${M}/c3d.cpp ${M}/markers.cpp)
-choreo_fuzzer(fuzz_bvh fuzz_bvh.cpp ${M}/bvh_read.cpp ${M}/quat.cpp ${M}/skeleton.cpp)
+# choreo_fuzzer(NAME SOURCE LIBS...)
+function(choreo_fuzzer name src)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_compile_options(${name} PRIVATE ${FUZZ_COMPILE})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+endfunction()
 
-# Writes the small synthetic seed corpora (no fuzzer instrumentation).
-add_executable(fuzz_seeds make_seeds.cpp ${M}/markers.cpp ${M}/c3d.cpp ${M}/bvh_write.cpp ${M}/quat.cpp ${M}/skeleton.cpp ${CMAKE_SOURCE_DIR}/core/io.cpp)
-target_include_directories(fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(fuzz_seeds PRIVATE Eigen3::Eigen)
+# By area, in dependency order; a target links only the objects it uses. Tensors, files and
+# checkpoints are light; only the two weights formats need the ops and layers (their models are
+# built before their parameters load).
+set(C ${S}/core)
+choreo_fuzz_lib(fuzz_core_lib ${C}/alloc.cpp ${C}/autograd.cpp ${C}/tensor.cpp ${C}/io.cpp ${C}/safetensors.cpp
+                ${C}/rng.cpp ${C}/optim.cpp ${S}/nn/module.cpp ${S}/nn/checkpoint.cpp)
+file(GLOB FUZZ_OPS_SOURCES ${C}/ops_*.cpp ${C}/kernels_*.cpp)
+file(GLOB FUZZ_NN_SOURCES ${S}/nn/*.cpp)
+list(REMOVE_ITEM FUZZ_NN_SOURCES ${S}/nn/module.cpp ${S}/nn/checkpoint.cpp)
+choreo_fuzz_lib(fuzz_nn_lib ${FUZZ_OPS_SOURCES} ${FUZZ_NN_SOURCES} ${S}/apps/method/stage1_weights.cpp
+                ${S}/apps/method/stage2_weights.cpp ${S}/apps/method/weights_check.cpp)
+choreo_fuzz_lib(fuzz_motion_lib ${S}/motion/c3d.cpp ${S}/motion/markers.cpp ${S}/motion/bvh_read.cpp
+                ${S}/motion/bvh_write.cpp ${S}/motion/quat.cpp ${S}/motion/skeleton.cpp ${S}/motion/motion_pack.cpp
+                ${S}/motion/movement_intervals.cpp ${S}/motion/cau_list.cpp ${S}/motion/kinematic_beats.cpp)
+target_link_libraries(fuzz_motion_lib PUBLIC fuzz_core_lib)
+choreo_fuzz_lib(fuzz_audio_lib ${S}/audio/decode.cpp ${S}/audio/resample.cpp ${S}/audio/kaiser.cpp ${S}/audio/times_io.cpp)
+target_link_libraries(fuzz_audio_lib PUBLIC fuzz_core_lib PkgConfig::SNDFILE)
+choreo_fuzz_lib(fuzz_method_lib ${S}/apps/method/choreography.cpp ${S}/apps/method/song_cache.cpp)
+target_link_libraries(fuzz_method_lib PUBLIC fuzz_core_lib)
+target_link_libraries(fuzz_nn_lib PUBLIC fuzz_method_lib)
+
+choreo_fuzzer(fuzz_c3d fuzz_c3d.cpp fuzz_motion_lib)
+choreo_fuzzer(fuzz_bvh fuzz_bvh.cpp fuzz_motion_lib)
+choreo_fuzzer(fuzz_safetensors fuzz_safetensors.cpp fuzz_core_lib)
+choreo_fuzzer(fuzz_checkpoint fuzz_checkpoint.cpp fuzz_core_lib)
+choreo_fuzzer(fuzz_stage1_weights fuzz_stage1_weights.cpp fuzz_nn_lib)
+choreo_fuzzer(fuzz_stage2_weights fuzz_stage2_weights.cpp fuzz_nn_lib)
+choreo_fuzzer(fuzz_motion_pack fuzz_motion_pack.cpp fuzz_motion_lib)
+choreo_fuzzer(fuzz_choreography fuzz_choreography.cpp fuzz_method_lib)
+choreo_fuzzer(fuzz_intervals_cau fuzz_intervals_cau.cpp fuzz_motion_lib)
+choreo_fuzzer(fuzz_intervals_corpus fuzz_intervals_corpus.cpp fuzz_method_lib)
+choreo_fuzzer(fuzz_times fuzz_times.cpp fuzz_audio_lib)
+choreo_fuzzer(fuzz_cau_list fuzz_cau_list.cpp fuzz_motion_lib)
+choreo_fuzzer(fuzz_audio fuzz_audio.cpp fuzz_audio_lib)
+choreo_fuzzer(fuzz_feature_cache fuzz_feature_cache.cpp fuzz_method_lib)
+
+# Writes the small synthetic seed corpora (fuzz_seeds DIR: one folder per target), from the
+# project's own writers.
+add_executable(fuzz_seeds make_seeds.cpp)
+target_link_libraries(fuzz_seeds PRIVATE fuzz_nn_lib fuzz_motion_lib fuzz_audio_lib fuzz_method_lib)
+target_compile_options(fuzz_seeds PRIVATE ${FUZZ_COMPILE})
+target_link_options(fuzz_seeds PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
