@@ -33,7 +33,7 @@ endfunction()
 # built before their parameters load).
 set(C ${S}/core)
 choreo_fuzz_lib(fuzz_core_lib ${C}/alloc.cpp ${C}/autograd.cpp ${C}/tensor.cpp ${C}/io.cpp ${C}/safetensors.cpp
-                ${C}/rng.cpp ${C}/optim.cpp ${S}/nn/module.cpp ${S}/nn/checkpoint.cpp)
+                ${C}/rng.cpp ${C}/optim.cpp ${C}/json_fields.cpp ${S}/nn/module.cpp ${S}/nn/checkpoint.cpp)
 file(GLOB FUZZ_OPS_SOURCES ${C}/ops_*.cpp ${C}/kernels_*.cpp)
 file(GLOB FUZZ_NN_SOURCES ${S}/nn/*.cpp)
 list(REMOVE_ITEM FUZZ_NN_SOURCES ${S}/nn/module.cpp ${S}/nn/checkpoint.cpp)
@@ -46,7 +46,7 @@ target_link_libraries(fuzz_motion_lib PUBLIC fuzz_core_lib)
 choreo_fuzz_lib(fuzz_audio_lib ${S}/audio/decode.cpp ${S}/audio/resample.cpp ${S}/audio/kaiser.cpp ${S}/audio/times_io.cpp)
 target_link_libraries(fuzz_audio_lib PUBLIC fuzz_core_lib PkgConfig::SNDFILE)
 choreo_fuzz_lib(fuzz_method_lib ${S}/apps/method/choreography.cpp ${S}/apps/method/song_cache.cpp)
-target_link_libraries(fuzz_method_lib PUBLIC fuzz_core_lib)
+target_link_libraries(fuzz_method_lib PUBLIC fuzz_motion_lib fuzz_core_lib)
 target_link_libraries(fuzz_nn_lib PUBLIC fuzz_method_lib)
 
 choreo_fuzzer(fuzz_c3d fuzz_c3d.cpp fuzz_motion_lib)
