@@ -40,6 +40,10 @@ std::string json_error_words(const std::exception& e) {
     const size_t close = w.find("] ");
     if (close != std::string::npos) w = w.substr(close + 2);
   }
+  // One line, at most 200 characters: a parse error quotes the input it stopped at.
+  for (char& c : w)
+    if (c == '\n' || c == '\r') c = ' ';
+  if (w.size() > 200) w = w.substr(0, 200) + "...";
   return w;
 }
 
@@ -52,6 +56,11 @@ const nlohmann::json& json_field(const nlohmann::json& obj, const std::string& k
 
 long long json_int_value(const nlohmann::json& v, const std::string& what, long long lo, long long hi) {
   const std::string range = " (expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ")";
+  if (v.is_number_float()) {  // a whole number written as 4.0 is accepted when in range
+    const double d = v.get<double>();
+    if (d == std::floor(d) && d >= static_cast<double>(lo) && d <= static_cast<double>(hi) && std::fabs(d) < 9.0e18)
+      return static_cast<long long>(d);
+  }
   if (!v.is_number_integer()) throw std::invalid_argument(what + " is " + kind(v) + " (" + shown(v) + ")" + range);
   if (v.is_number_unsigned()) {
     const unsigned long long u = v.get<unsigned long long>();

@@ -13,12 +13,12 @@ namespace choreo {
 
 // The message of an exception from nlohmann::json without its "[json.exception.type_error.302] "
 // prefix ("type must be number, but is string", "parse error at line 1, column 5: ..."); any other
-// exception's what() unchanged.
+// exception's what() unchanged; on one line, at most 200 characters.
 std::string json_error_words(const std::exception& e);
 
 // obj[key]; throws "<key> is missing" (or "... is not an object" when obj is not one).
 const nlohmann::json& json_field(const nlohmann::json& obj, const std::string& key);
-// An integer in [lo, hi]; a fraction, a string, a huge or out-of-range value is refused before any
+// An integer in [lo, hi] (a whole number written as 4.0 is accepted); a fraction, a string, a huge or out-of-range value is refused before any
 // conversion (the library's own conversion of an out-of-range number is undefined).
 long long json_int(const nlohmann::json& obj, const std::string& key, long long lo, long long hi);
 // A finite number in [lo, hi].

@@ -25,25 +25,31 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   models.root->save(prefix + "_root.safetensors", meta_r);
 }
 
+std::unique_ptr<nn::InpaintNet> inpaint_net_from(const SafetensorsFile& f) {
+  auto it = f.metadata.find("options");
+  if (it == f.metadata.end()) throw std::runtime_error(f.path + ": no 'options' metadata (not an inpainting model)");
+  nn::InpaintNetOptions o;
+  try {
+    o = nn::InpaintNetOptions::from_json(it->second);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(f.path + ": bad 'options' metadata: " + e.what());
+  }
+  check_parameter_count(f.path, o.parameter_count(), f);
+  Generator gen(0);
+  auto net = std::make_unique<nn::InpaintNet>(o, gen);
+  net->load_state_dict(f);
+  check_loaded_params(f.path, *net, f.metadata);
+  return net;
+}
+
 InpaintModels load_inpaint_models(const std::string& prefix) {
   InpaintModels models;
-  Generator gen(0);
   std::map<std::string, std::string> joint_meta;
   for (const char* part : {"joint", "root"}) {
     const std::string path = prefix + "_" + part + ".safetensors";
     require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
     SafetensorsFile f = load_safetensors(path);
-    auto it = f.metadata.find("options");
-    if (it == f.metadata.end()) throw std::runtime_error(path + ": no 'options' metadata (not an inpainting model)");
-    nn::InpaintNetOptions o;
-    try {
-      o = nn::InpaintNetOptions::from_json(it->second);
-    } catch (const std::exception& e) {
-      throw std::runtime_error(path + ": bad 'options' metadata: " + e.what());
-    }
-    auto net = std::make_unique<nn::InpaintNet>(o, gen);
-    net->load_state_dict(f);
-    check_loaded_params(path, *net, f.metadata);
+    auto net = inpaint_net_from(f);
     if (std::string(part) == "joint") joint_meta = f.metadata;
     (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
   }
