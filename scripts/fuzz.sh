@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer + ASan + UBSan targets of tests/fuzz (one per parser, clang) outside the
-# source tree and runs each from a small synthetic seed corpus, one target at a time.
+# Builds the libFuzzer + ASan + UBSan targets of tests/fuzz (one per parser, clang) in build-fuzz
+# and runs each from a small synthetic seed corpus, one target at a time.
 #
 #   bash scripts/fuzz.sh                  # FUZZ_SECONDS (default 60) split between all targets
 #   bash scripts/fuzz.sh --minutes 10     # each target for 10 minutes
@@ -11,14 +11,14 @@
 # --minutes (switching rebuilds).
 #
 # The build, the corpora (kept between runs) and any crash reproducers live in FUZZ_BUILD
-# (default ${TMPDIR:-/tmp}/choreo-fuzz). Prints per target the inputs executed; exits non-zero if
+# (default build-fuzz in this checkout, so two checkouts never share a CMake cache). Prints per target the inputs executed; exits non-zero if
 # any target finds a crash, leak, hang or sanitizer report (the reproducer's path is printed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 ALL="c3d bvh safetensors checkpoint stage1_weights stage2_weights motion_pack choreography intervals_cau \
 intervals_corpus times cau_list audio feature_cache"
-BUILD="${FUZZ_BUILD:-${TMPDIR:-/tmp}/choreo-fuzz}"
+BUILD="${FUZZ_BUILD:-$PWD/build-fuzz}"
 MINUTES=""
 ONLY=()
 while [ $# -gt 0 ]; do
