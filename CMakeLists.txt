@@ -32,6 +32,11 @@ add_compile_definitions(EIGEN_DONT_PARALLELIZE)
 if(CHOREO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  if(CHOREO_FUZZ)
+    # One sanitizer build serves the unit tests and the fuzzers (CI): every object carries the
+    # fuzzer's coverage counters, and the fuzz targets link the project's own libraries.
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

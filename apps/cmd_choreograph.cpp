@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "apps/activation_args.h"
 #include "apps/assets.h"
 #include "apps/cli.h"
 #include "apps/output_set.h"
@@ -28,6 +29,7 @@ int run_choreograph(const std::vector<std::string>& argv) {
       .option("--model", "FILE", "stage-1 CAU predictor weights", "<assets>/models/cau.safetensors")
       .threads("2");
   add_generation_options(args);
+  cli::add_activation_options(args);
   if (!args.parse(argv)) return 0;
   const std::string song = args.positionals()[0];
   const std::string out = args.get("-o");
@@ -38,11 +40,14 @@ int run_choreograph(const std::vector<std::string>& argv) {
 
   const std::string model_path = resolve_asset(args.get("--model"));
   Stage1Model pred = load_stage1_model(model_path);
+  cli::LoadedActivations networks;
+  const FrontEnd front_end = cli::stage1_front_end(args, &networks);
+  cli::require_model_features(model_path, pred.metadata, front_end);
   std::vector<bool> every_cau(static_cast<size_t>(pred.vocab.size()));
   for (int t = 0; t < pred.vocab.size(); ++t) every_cau[static_cast<size_t>(t)] = pred.vocab.is_cau(t);
   const std::vector<bool> allowed = restrict_units(pred.vocab, every_cau, include, exclude);
 
-  const SongInput in = analyse_song_to_dance(song, "choreograph", gopt.style);
+  const SongInput in = analyse_song_to_dance(song, "choreograph", gopt.style, front_end);
   const auto units = generate_units(*pred.model, pred.vocab, in.music, in.beats, allowed, pred.unit_beats, gopt);
   if (units.empty()) throw std::runtime_error(song + ": no unit fits the " + std::to_string(in.beats.size()) + " beats found");
   const std::string style = units[0].tag.substr(0, 1);

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/activation_args.h"
 #include "apps/assets.h"
 #include "apps/cli.h"
 #include "apps/dance_page.h"
@@ -48,6 +49,7 @@ int run_dance(const std::vector<std::string>& argv) {
               "<assets>/models/inpaint")
       .threads("2");
   add_generation_options(args);
+  cli::add_activation_options(args);
   if (!args.parse(argv)) return 0;
   const std::string song = args.positionals()[0];
   const std::string out = args.get("-o");
@@ -65,11 +67,14 @@ int run_dance(const std::vector<std::string>& argv) {
   // DIR as it was.
   std::cerr << "dance: loading " << model_path << ", " << pack_dir << "\n";
   Stage1Model pred = load_stage1_model(model_path);
+  cli::LoadedActivations networks;
+  const FrontEnd front_end = cli::stage1_front_end(args, &networks);
+  cli::require_model_features(model_path, pred.metadata, front_end);
   motion::MotionPack pack = motion::MotionPack::load(pack_dir);
   InpaintModels inpaint;
   if (transition == "inpaint") inpaint = load_inpaint_models(inpaint_prefix);
 
-  const SongInput in = analyse_song_to_dance(song, "dance", gopt.style);
+  const SongInput in = analyse_song_to_dance(song, "dance", gopt.style, front_end);
   std::cerr << "dance: " << in.duration << " s, " << in.beats.size() << " beats, tempo " << in.tempo << " bpm\n";
 
   const std::vector<bool> allowed = restrict_units(pred.vocab, units_with_motion(pred.vocab, pack), include, exclude);

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "apps/activation_args.h"
 #include "apps/cli.h"
 #include "apps/stage1_args.h"
 #include "apps/method/corpus.h"
@@ -34,6 +35,7 @@ int run_eval_cau(const std::vector<std::string>& argv) {
       .option("--markdown", "FILE", "write the tables as Markdown")
       .threads("2", "OpenMP threads (results are identical at any count)");
   app::add_stage1_recipe_options(args);  // --seed S: fold k trains with seed S + k - 1
+  cli::add_activation_options(args);
   if (!args.parse(argv)) return 0;
   Stage1EvalOptions opt;
   opt.folds = args.get_int("--folds", 2, 100);
@@ -48,7 +50,9 @@ int run_eval_cau(const std::vector<std::string>& argv) {
   opt.repeat = args.has("--repeat");
   opt.snap_to_beats = args.has("--snap-beats");
 
-  const Stage1Corpus corpus = load_stage1_corpus(args.get("--data"), args.get("--cache"));
+  cli::LoadedActivations networks;
+  const FrontEnd front_end = cli::stage1_front_end(args, &networks);
+  const Stage1Corpus corpus = load_stage1_corpus(args.get("--data"), args.get("--cache"), front_end);
   const Stage1EvalReport rep = evaluate_stage1_protocol(corpus, opt);
   std::ostringstream cmd;
   cmd << "choreo eval-cau";

@@ -1,6 +1,7 @@
 // `choreo train-cau`: trains the stage-1 CAU predictor on the expert choreographies and their music.
 #include <iostream>
 
+#include "apps/activation_args.h"
 #include "apps/cli.h"
 #include "apps/stage1_args.h"
 #include "apps/train_resume.h"
@@ -27,6 +28,7 @@ int run_train_cau(const std::vector<std::string>& given) {
       .flag("--snap-beats", "centre the training windows on the tracked beats nearest the annotated grid")
       .option("--log", "FILE", "write one JSON line per epoch (epoch, step, train_nll, val_nll, lr)");
   add_stage1_recipe_options(args);
+  cli::add_activation_options(args);
   app::add_checkpoint_options(args, "50");
   if (!args.parse(argv)) return 0;
   const std::string data = args.get("--data");
@@ -37,7 +39,9 @@ int run_train_cau(const std::vector<std::string>& given) {
   opt.checkpoint = app::checkpoint_plan(args, "train-cau", argv, out);
   const int length = recipe.length;
 
-  const Stage1Corpus corpus = load_stage1_corpus(data, args.get("--cache"));
+  cli::LoadedActivations networks;
+  const FrontEnd front_end = cli::stage1_front_end(args, &networks);
+  const Stage1Corpus corpus = load_stage1_corpus(data, args.get("--cache"), front_end);
   std::vector<const ExpertDance*> dances;
   for (const DanceWithMusic& d : corpus.with_music) dances.push_back(&d.dance);
   const std::vector<bool> held_out = hold_out_last_of_each_type(dances);
@@ -59,7 +63,8 @@ int run_train_cau(const std::vector<std::string>& given) {
   nn::CAUPredictor model(mo, gen);
   Stage1Report rep = train_stage1(model, train, val, opt);
   save_stage1_model(out, model, corpus.vocab, corpus.unit_beats,
-                    {{"seed", std::to_string(opt.seed)},
+                    {{"features", front_end.name},
+                     {"seed", std::to_string(opt.seed)},
                      {"epochs", std::to_string(opt.epochs)},
                      {"best_epoch", std::to_string(rep.best_epoch)},
                      {"batch", std::to_string(opt.batch)},

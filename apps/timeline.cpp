@@ -28,9 +28,11 @@ nlohmann::json timeline_json(const std::string& song, const method::SongInput& i
   return tl;
 }
 
-method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command, const std::string& style) {
-  std::cerr << command << ": analysing " << song << "\n";
-  method::SongInput in = method::analyse_song(song, "", style);
+method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command, const std::string& style,
+                                        const method::FrontEnd& front_end) {
+  std::cerr << command << ": analysing " << song << (front_end.name == "default" ? "" : " (" + front_end.name + " features)")
+            << "\n";
+  method::SongInput in = method::analyse_song(song, "", style, front_end);
   if (in.beats.size() < 8)
     throw std::runtime_error(song + ": only " + std::to_string(in.beats.size()) +
                              " beats found — too short or no rhythm to dance to");

@@ -19,7 +19,8 @@ nlohmann::json timeline_json(const std::string& song, const method::SongInput& i
 // has fewer than 8 beats to dance to. `command` prefixes the progress line.
 // `style`: the user's --style — C, R, T, W: the beats are tracked in that dance's tempo range; auto:
 // in the union of the four (audio/style_tempo.h).
-method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command, const std::string& style);
+method::SongInput analyse_song_to_dance(const std::string& song, const std::string& command, const std::string& style,
+                                        const method::FrontEnd& front_end = {});
 
 // The generation flags both commands take: --style, --temperature, --top-k, --seed, --include,
 // --exclude; and reading them back (the tag lists are comma-separated).

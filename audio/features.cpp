@@ -7,6 +7,7 @@
 #include <ctime>
 
 #include "audio/decode.h"
+#include "audio/madmom_chroma.h"
 #include "audio/madmom_onsets.h"
 
 namespace choreo::audio {
@@ -77,10 +78,15 @@ SongFeatures extract_features(const std::vector<float>& x, const FeatureOptions&
   f.beats = DbnBeatTracker(dbn).track(f.beat_act);
   f.tempo = tempo_from_beats(f.beats);
   timer.step("dbn beat tracking");
-  ChromaOptions co = opt.chroma;
-  co.fps = kChromaFps;
-  f.chroma = chroma(x, kAnalysisRate, co, &f.chroma_frames);
-  timer.step("chroma");
+  if (opt.madmom_chroma) {
+    f.chroma = opt.madmom_chroma->chroma(x.data(), x.size(), kAnalysisRate, &f.chroma_frames);
+    timer.step("madmom deep chroma");
+  } else {
+    ChromaOptions co = opt.chroma;
+    co.fps = kChromaFps;
+    f.chroma = chroma(x, kAnalysisRate, co, &f.chroma_frames);
+    timer.step("chroma");
+  }
   return f;
 }
 

@@ -1,8 +1,9 @@
 // The whole audio front-end for one song: 44.1 kHz mono in, every feature ChoreoNet reads out.
 //
 // Dims: T = ceil(n * 100 / 44100) frames at 100 fps; T10 = ceil(n * 10 / 44100) chroma frames.
-// The model input is [T][14]: chroma (held: frame t uses chroma frame floor(t / 10)), then the beat
-// activation, then the onset activation (SuperFlux, or madmom's neural detector with --activations madmom).
+// The model input is [T][14]: chroma (held: frame t uses chroma frame floor(t / 10); chroma.h's, or
+// madmom's deep chroma), then the beat activation, then the onset activation (SuperFlux, or madmom's
+// neural detector); the madmom networks come with --activations madmom.
 #pragma once
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 namespace choreo::audio {
 
 class MadmomOnsetActivation;
+class MadmomChroma;
 
 constexpr int kFeatureFps = 100;
 constexpr int kChromaFps = 10;
@@ -46,6 +48,8 @@ struct FeatureOptions {
   // madmom's neural onset detector (madmom_onsets.h) for the onset activation and the onsets;
   // nullptr: SuperFlux and its peak picking.
   const MadmomOnsetActivation* madmom_onsets = nullptr;
+  // madmom's deep chroma extractor (madmom_chroma.h) for the chroma; nullptr: chroma.h's.
+  const MadmomChroma* madmom_chroma = nullptr;
 };
 
 struct SongFeatures {

@@ -1,20 +1,17 @@
-// madmom's beat activation on the engine (see madmom_beats.h): the manifest and .npy loading, the
+// madmom's beat activation on the engine (see madmom_beats.h): the layers' loading, the
 // multi-resolution input features and the ensemble.
 #include "audio/madmom_beats.h"
 
 #include <cmath>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "audio/filterbank.h"
+#include "audio/madmom_manifest.h"
 #include "core/autograd.h"
-#include "core/io.h"
-#include "core/npy.h"
 #include "core/ops.h"
 
 namespace choreo::audio {
-namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
@@ -23,24 +20,14 @@ namespace {
   throw std::runtime_error(file + ": " + problem);
 }
 
-// Reads the .npy a manifest entry {"npy": FILE, "shape": [...]} names, checking it has `shape`.
-Tensor load_array(const std::string& dir, const std::string& manifest, const json& entry, const std::string& what,
-                  const Shape& shape) {
-  if (!entry.is_object() || !entry.contains("npy") || !entry["npy"].is_string())
-    fail(manifest, what + ": no \"npy\" file named");
-  const std::string path = (fs::path(dir) / entry["npy"].get<std::string>()).string();
-  Tensor t = read_npy(path);
-  if (t.shape() != shape) fail(path, "shape " + t.shape().str() + ", the network needs " + shape.str() + " for " + what);
-  return t;
-}
-
 // madmom's [in, out] weights as the engine's [out, in].
 Tensor transposed(const Tensor& w) { return transpose(w, 0, 1); }
 
 // One madmom LSTMLayer -> the engine's gate-stacked layout (i, f, g, o) = (input_gate, forget_gate,
 // cell, output_gate); madmom has one bias per gate, which becomes b_ih (b_hh is left out).
-LstmWeights load_lstm_layer(const std::string& dir, const std::string& manifest, const json& layer,
-                            const std::string& where, index_t in, index_t H) {
+LstmWeights load_lstm_layer(const MadmomManifest& m, const json& layer, const std::string& where, index_t in,
+                            index_t H) {
+  const std::string& manifest = m.path;
   if (layer.value("type", "") != "LSTMLayer") fail(manifest, where + " is not an LSTMLayer");
   if (layer.value("activation_fn", "") != "tanh") fail(manifest, where + ": activation_fn must be tanh");
   std::vector<Tensor> w, r, b, p;
@@ -51,13 +38,13 @@ LstmWeights load_lstm_layer(const std::string& dir, const std::string& manifest,
     const bool cell = std::string(g) == "cell";
     if (gate.value("activation_fn", "") != (cell ? "tanh" : "sigmoid"))
       fail(manifest, gw + ": activation_fn must be " + (cell ? "tanh" : "sigmoid"));
-    w.push_back(transposed(load_array(dir, manifest, gate["weights"], gw + ".weights", Shape{in, H})));
-    r.push_back(transposed(load_array(dir, manifest, gate["recurrent_weights"], gw + ".recurrent_weights", Shape{H, H})));
-    b.push_back(load_array(dir, manifest, gate["bias"], gw + ".bias", Shape{H}));
+    w.push_back(transposed(load_madmom_array(m, gate["weights"], gw + ".weights", Shape{in, H})));
+    r.push_back(transposed(load_madmom_array(m, gate["recurrent_weights"], gw + ".recurrent_weights", Shape{H, H})));
+    b.push_back(load_madmom_array(m, gate["bias"], gw + ".bias", Shape{H}));
     if (!cell) {
       if (!gate.contains("peephole_weights") || gate["peephole_weights"].is_null())
         fail(manifest, gw + ": no peephole_weights (the beat networks have them)");
-      p.push_back(load_array(dir, manifest, gate["peephole_weights"], gw + ".peephole_weights", Shape{H}));
+      p.push_back(load_madmom_array(m, gate["peephole_weights"], gw + ".peephole_weights", Shape{H}));
     }
   }
   LstmWeights L;
@@ -69,14 +56,15 @@ LstmWeights load_lstm_layer(const std::string& dir, const std::string& manifest,
 }
 
 // One madmom RecurrentLayer (tanh units): weights [in, H], recurrent_weights [H, H], bias [H].
-LstmWeights load_rnn_layer(const std::string& dir, const std::string& manifest, const json& layer,
-                           const std::string& where, index_t in, index_t H) {
+LstmWeights load_rnn_layer(const MadmomManifest& m, const json& layer, const std::string& where, index_t in,
+                           index_t H) {
+  const std::string& manifest = m.path;
   if (layer.value("type", "") != "RecurrentLayer") fail(manifest, where + " is not a RecurrentLayer");
   if (layer.value("activation_fn", "") != "tanh") fail(manifest, where + ": activation_fn must be tanh");
   LstmWeights L;
-  L.w_ih = transposed(load_array(dir, manifest, layer["weights"], where + ".weights", Shape{in, H}));
-  L.w_hh = transposed(load_array(dir, manifest, layer["recurrent_weights"], where + ".recurrent_weights", Shape{H, H}));
-  L.b_ih = load_array(dir, manifest, layer["bias"], where + ".bias", Shape{H});
+  L.w_ih = transposed(load_madmom_array(m, layer["weights"], where + ".weights", Shape{in, H}));
+  L.w_hh = transposed(load_madmom_array(m, layer["recurrent_weights"], where + ".recurrent_weights", Shape{H, H}));
+  L.b_ih = load_madmom_array(m, layer["bias"], where + ".bias", Shape{H});
   return L;
 }
 
@@ -98,28 +86,10 @@ Tensor tanh_rnn(const Tensor& x, const LstmWeights& L, bool reverse) {
 
 }  // namespace
 
-std::string madmom_manifest_dir(const std::string& dir) {
-  std::error_code ec;
-  if (fs::is_regular_file(fs::path(dir) / "manifest.json", ec)) return dir;
-  if (fs::is_regular_file(fs::path(dir) / "npy" / "manifest.json", ec)) return (fs::path(dir) / "npy").string();
-  if (!fs::exists(dir, ec)) fail(dir, "no such folder (madmom's models: a copy of madmom_models with npy/manifest.json)");
-  fail(dir, "no manifest.json here or in npy/ (madmom's models converted to .npy with a manifest)");
-}
-
-BlstmNetwork load_madmom_blstm(const std::string& dir_in, const std::string& name) {
-  const std::string dir = madmom_manifest_dir(dir_in);
-  const std::string manifest = (fs::path(dir) / "manifest.json").string();
-  json m;
-  try {
-    m = json::parse(read_file(manifest));
-  } catch (const json::exception& e) {
-    fail(manifest, std::string("not valid JSON: ") + e.what());
-  }
-  if (!m.is_object() || !m.contains(name)) fail(manifest, "no network named '" + name + "'");
-  const json& net = m[name];
-  if (!net.contains("layers") || !net["layers"].is_array() || net["layers"].size() < 2)
-    fail(manifest, name + ": no layers");
-  const json& layers = net["layers"];
+BlstmNetwork load_madmom_blstm(const std::string& dir, const std::string& name) {
+  const MadmomManifest m = read_madmom_manifest(dir);
+  const std::string& manifest = m.path;
+  const json& layers = madmom_network_layers(m, name, 2);
   BlstmNetwork r;
   index_t in = kMadmomBeatInputs, H = 0;
   for (size_t l = 0; l + 1 < layers.size(); ++l) {
@@ -139,16 +109,16 @@ BlstmNetwork load_madmom_blstm(const std::string& dir_in, const std::string& nam
     }
     if (H <= 0 || H > 4096) fail(manifest, where + ": absurd layer size " + std::to_string(H));
     auto load = lstm_layer ? load_lstm_layer : load_rnn_layer;
-    r.fwd.push_back(load(dir, manifest, bl["fwd_layer"], where + ".fwd_layer", in, H));
-    r.bwd.push_back(load(dir, manifest, bl["bwd_layer"], where + ".bwd_layer", in, H));
+    r.fwd.push_back(load(m, bl["fwd_layer"], where + ".fwd_layer", in, H));
+    r.bwd.push_back(load(m, bl["bwd_layer"], where + ".bwd_layer", in, H));
     in = 2 * H;
   }
   const json& out = layers.back();
   const std::string where = name + ".layers." + std::to_string(layers.size() - 1);
   if (out.value("type", "") != "FeedForwardLayer" || out.value("activation_fn", "") != "sigmoid")
     fail(manifest, where + " is not a sigmoid FeedForwardLayer");
-  r.out_w = transposed(load_array(dir, manifest, out["weights"], where + ".weights", Shape{in, 1}));
-  r.out_b = load_array(dir, manifest, out["bias"], where + ".bias", Shape{1});
+  r.out_w = transposed(load_madmom_array(m, out["weights"], where + ".weights", Shape{in, 1}));
+  r.out_b = load_madmom_array(m, out["bias"], where + ".bias", Shape{1});
   return r;
 }
 

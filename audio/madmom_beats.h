@@ -17,6 +17,7 @@
 
 #include "audio/beat_activation.h"
 #include "audio/dbn_beats.h"
+#include "audio/madmom_manifest.h"
 #include "core/tensor.h"
 
 namespace choreo::audio {
@@ -34,10 +35,6 @@ struct BlstmNetwork {
   // features [T][I] -> [T] (O = 1) network output.
   std::vector<float> run(const std::vector<float>& features, int frames) const;
 };
-
-// The folder holding manifest.json: `dir` itself or dir/npy (madmom_models' layout). Throws
-// "<dir>: no manifest.json (...)" if neither has one.
-std::string madmom_manifest_dir(const std::string& dir);
 
 // Loads network `name` (e.g. "beats_blstm_3") from the manifest in `dir` (see madmom_manifest_dir),
 // checking every layer's type, activation functions and shapes; throws "<file>: <problem>".

@@ -6,6 +6,8 @@
 #   bash scripts/fuzz.sh --minutes 10     # each target for 10 minutes
 #   bash scripts/fuzz.sh --only bvh       # one target (repeatable; with either of the above)
 #   bash scripts/fuzz.sh --list           # the target names
+#   FUZZ_BUILD=build-asan bash scripts/fuzz.sh --prebuilt   # run targets an existing build holds
+#                                         # (CI's sanitizer build, configured with CHOREO_FUZZ=ON)
 #
 # FUZZ_OPT (-O0 or -O1) overrides the build's optimisation: -O0 for the brief run, -O1 for
 # --minutes (switching rebuilds).
@@ -20,13 +22,15 @@ ALL="c3d bvh safetensors checkpoint stage1_weights stage2_weights motion_pack ch
 intervals_corpus times cau_list audio feature_cache"
 BUILD="${FUZZ_BUILD:-$PWD/build-fuzz}"
 MINUTES=""
+PREBUILT=""
 ONLY=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) MINUTES="${2:?--minutes needs a number}"; shift 2 ;;
     --only) ONLY+=("${2:?--only needs a target name}"); shift 2 ;;
     --list) echo "$ALL"; exit 0 ;;
-    *) echo "fuzz.sh: unknown argument '$1' (use --minutes N, --only NAME, --list)" >&2; exit 2 ;;
+    --prebuilt) PREBUILT=1; shift ;;
+    *) echo "fuzz.sh: unknown argument '$1' (use --minutes N, --only NAME, --prebuilt, --list)" >&2; exit 2 ;;
   esac
 done
 if [ -n "$MINUTES" ] && ! [[ "$MINUTES" =~ ^[0-9]+$ && "$MINUTES" -ge 1 ]]; then
@@ -49,13 +53,20 @@ else
   OPT="${FUZZ_OPT:--O0}"
 fi
 
-launcher=()
-if command -v ccache >/dev/null; then launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-cmake -S . -B "$BUILD" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCHOREO_FUZZ=ON -DCHOREO_FUZZ_OPT="$OPT" -DCHOREO_OPENMP=OFF "${launcher[@]}" >/dev/null
 bins=(fuzz_seeds)
 for t in $TARGETS; do bins+=("fuzz_$t"); done
-cmake --build "$BUILD" -j2 --target "${bins[@]}"
+if [ -n "$PREBUILT" ]; then
+  [ -n "${FUZZ_BUILD:-}" ] || { echo "fuzz.sh: --prebuilt needs FUZZ_BUILD, the build that holds the targets" >&2; exit 2; }
+  for b in "${bins[@]}"; do
+    [ -x "$BUILD/tests/fuzz/$b" ] || { echo "fuzz.sh: $BUILD/tests/fuzz/$b is not built" >&2; exit 2; }
+  done
+else
+  launcher=()
+  if command -v ccache >/dev/null; then launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+  cmake -S . -B "$BUILD" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCHOREO_FUZZ=ON -DCHOREO_FUZZ_OPT="$OPT" -DCHOREO_OPENMP=OFF "${launcher[@]}" >/dev/null
+  cmake --build "$BUILD" -j2 --target "${bins[@]}"
+fi
 
 mkdir -p "$BUILD/crashes"
 rm -rf "$BUILD/seeds"

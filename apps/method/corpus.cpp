@@ -11,7 +11,8 @@ namespace fs = std::filesystem;
 
 namespace choreo::method {
 
-Stage1Corpus load_stage1_corpus(const std::string& choreonet_dir, const std::string& cache_dir) {
+Stage1Corpus load_stage1_corpus(const std::string& choreonet_dir, const std::string& cache_dir,
+                                const FrontEnd& front_end) {
   if (!fs::is_directory(choreonet_dir)) throw std::runtime_error(choreonet_dir + ": no such data folder");
   Stage1Corpus c;
   c.vocab = Vocabulary::from_tags(load_cau_tags(choreonet_dir, &c.unit_beats));
@@ -21,7 +22,7 @@ Stage1Corpus load_stage1_corpus(const std::string& choreonet_dir, const std::str
     if (!fs::exists(path)) continue;
     std::cerr << "corpus: analysing " << path << "\n";
     try {
-      c.with_music.push_back({d, analyse_song(path, cache_dir)});
+      c.with_music.push_back({d, analyse_song(path, cache_dir, "", front_end)});
     } catch (const std::exception& e) {
       // The dataset has damaged files (e.g. a truncated MP3): leave that dance out, say so.
       std::cerr << "corpus: warning: skipping " << d.name << ": " << e.what() << "\n";

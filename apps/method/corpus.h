@@ -24,9 +24,10 @@ struct Stage1Corpus {
 };
 
 // Reads the choreographies and the CAU list under `choreonet_dir` and analyses every song that
-// exists (features cached in `cache_dir` if not empty). A song that fails to decode is left out
-// with a warning on stderr; no song at all is an error naming the folder.
-Stage1Corpus load_stage1_corpus(const std::string& choreonet_dir, const std::string& cache_dir);
+// exists with `front_end` (features cached in `cache_dir` if not empty). A song that fails to decode
+// is left out with a warning on stderr; no song at all is an error naming the folder.
+Stage1Corpus load_stage1_corpus(const std::string& choreonet_dir, const std::string& cache_dir,
+                                const FrontEnd& front_end = {});
 
 // The validation split of `train-cau`: the last dance (by dance_id) of each type. [n] true = held out.
 std::vector<bool> hold_out_last_of_each_type(const std::vector<const ExpertDance*>& dances);

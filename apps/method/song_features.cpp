@@ -13,11 +13,13 @@ namespace fs = std::filesystem;
 
 namespace choreo::method {
 
-SongInput analyse_song(const std::string& path, const std::string& cache_dir, const std::string& style) {
+SongInput analyse_song(const std::string& path, const std::string& cache_dir, const std::string& style,
+                       const FrontEnd& front_end) {
   std::string cache_file, key;
   if (!cache_dir.empty()) {
     fs::create_directories(cache_dir);
-    key = song_cache_key(path) + (style.empty() ? "" : "|style " + style);
+    key = song_cache_key(path) + (style.empty() ? "" : "|style " + style) +
+          (front_end.name == "default" ? "" : "|features " + front_end.name);
     cache_file = cache_dir + "/" + std::to_string(std::hash<std::string>{}(key)) + ".safetensors";
     if (fs::exists(cache_file)) {
       try {
@@ -33,7 +35,7 @@ SongInput analyse_song(const std::string& path, const std::string& cache_dir, co
   SongInput s;
   s.path = path;
   audio::Audio a = audio::load_audio(path);
-  audio::FeatureOptions fo;
+  audio::FeatureOptions fo = front_end.options;
   if (!style.empty()) audio::use_style_tempo(fo.dbn, style);
   audio::SongFeatures f = audio::extract_features(a.samples, fo);
   s.music.x = f.model_input();

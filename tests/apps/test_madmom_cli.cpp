@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "apps/method/stage1_weights.h"
 #include "audio/times_io.h"
 #include "core/io.h"
 #include "tests/support/shared_data.h"
@@ -51,5 +52,31 @@ TEST_CASE("cli madmom: usage errors and a models folder without networks") {
                     &out) != 0);
   CHECK_THAT(out, Catch::Contains(dir) && Catch::Contains("manifest.json"));
   CHECK(!fs::exists(dir + "/b.txt"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("cli madmom: a stage-1 model is fed only the features it learned from") {
+  const std::string models = choreo::test::shared_path("madmom_models");
+  const std::string wav = choreo::test::shared_path("madmom_tests/sample.wav");
+  const std::string shipped = choreo::test::source_dir() + "/assets/models/cau.safetensors";
+  const std::string dir = choreo::test::make_temp_dir("cli-madmom-model");
+  std::string out;
+  // The shipped model learned from the default features: madmom's are refused before any output.
+  CHECK(run_command(choreo_binary() + " choreograph " + wav + " --activations madmom --madmom-models " + models +
+                        " -o " + dir + "/a",
+                    &out) != 0);
+  CHECK_THAT(out, Catch::Contains(shipped) && Catch::Contains("learned from default features, not madmom"));
+  CHECK(!fs::exists(dir + "/a"));
+  // The same weights marked as learned from madmom's features need --activations madmom.
+  choreo::method::Stage1Model m = choreo::method::load_stage1_model(shipped);
+  std::map<std::string, int> beats;
+  for (int t = 0; t < m.vocab.size(); ++t)
+    if (m.vocab.is_cau(t)) beats[m.vocab.tags[size_t(t)]] = m.unit_beats[size_t(t)];
+  choreo::method::save_stage1_model(dir + "/madmom.safetensors", *m.model, m.vocab, beats, {{"features", "madmom"}});
+  CHECK(run_command(choreo_binary() + " choreograph " + wav + " --model " + dir + "/madmom.safetensors -o " + dir + "/b",
+                    &out) != 0);
+  CHECK_THAT(out, Catch::Contains("learned from madmom features, not default") &&
+                      Catch::Contains("--activations madmom --madmom-models DIR"));
+  CHECK(!fs::exists(dir + "/b"));
   fs::remove_all(dir);
 }

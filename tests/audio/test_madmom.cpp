@@ -1,12 +1,14 @@
 // The madmom-compatible front-end: the .npy reader's validation, the manifest loader's, the input
-// features' layout, and parity with madmom's stored DBN beats on its sample clip (real data and
+// features' layout, deep chroma, and parity with madmom's stored DBN beats on its sample clip (real data and
 // madmom's published weights from ../shared; both must be present).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 #include "audio/decode.h"
 #include "audio/madmom_beats.h"
+#include "audio/madmom_chroma.h"
 #include "audio/madmom_onsets.h"
 #include "audio/times_io.h"
 #include "core/npy.h"
@@ -129,4 +131,79 @@ TEST_CASE("madmom: the BRNN onset ensemble + OnsetDetector's peak picking reprod
   INFO("onsets: " << got);
   REQUIRE(onsets.size() == madmom.size());
   for (size_t i = 0; i < onsets.size(); ++i) CHECK(onsets[i] == Approx(madmom[i]).margin(1e-9));
+}
+
+TEST_CASE("madmom: deep chroma input is 15 centred frames of 105 bands, zeros beyond the song") {
+  // 1 s of a 440 Hz tone: 10 frames at 10 fps.
+  std::vector<float> x(44100);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = 0.5f * float(std::sin(2 * M_PI * 440 * double(i) / 44100));
+  int T = 0;
+  const std::vector<float> in = madmom_chroma_input(x.data(), x.size(), 44100, &T);
+  REQUIRE(T == 10);
+  constexpr size_t row = kDeepChromaContext * kDeepChromaBands;
+  REQUIRE(in.size() == size_t(T) * row);
+  auto slot = [&](int t, int c) { return &in[size_t(t) * row + size_t(c) * kDeepChromaBands]; };
+  auto energy = [&](const float* b) {
+    double s = 0;
+    for (int k = 0; k < kDeepChromaBands; ++k) s += b[k];
+    return s;
+  };
+  CHECK(energy(slot(0, 0)) == 0);       // frame -7: before the song
+  CHECK(energy(slot(0, 7)) > 0);        // frame 0 itself
+  CHECK(energy(slot(9, 14)) == 0);      // frame 16: after the song
+  // Slot c of frame t is frame t + c - 7, whichever frame it is seen from.
+  for (int k = 0; k < kDeepChromaBands; ++k) REQUIRE(slot(3, 9)[k] == slot(5, 7)[k]);
+}
+
+TEST_CASE("madmom: deep chroma names the notes of a synthetic chord (madmom's weights)") {
+  // Piano-like tones (5 decaying harmonics) of a triad, 3 s; the mean chroma's three largest bins
+  // must be the chord's pitch classes, in choreo's order (0 = C).
+  const MadmomChroma dc(models_dir());
+  auto triad = [](std::initializer_list<double> hz) {
+    std::vector<float> x(3 * 44100, 0.f);
+    for (size_t i = 0; i < x.size(); ++i)
+      for (double f : hz)
+        for (int h = 1; h <= 5; ++h)
+          x[i] += 0.08f / float(h) * float(std::sin(2 * M_PI * f * h * double(i) / 44100));
+    return x;
+  };
+  struct Chord {
+    const char* name;
+    std::vector<double> hz;
+    std::vector<int> classes;
+  };
+  const Chord chords[] = {{"C major", {261.63, 329.63, 392.00}, {0, 4, 7}},
+                          {"A minor", {220.00, 261.63, 329.63}, {9, 0, 4}},
+                          {"F# major", {185.00, 233.08, 277.18}, {6, 10, 1}}};
+  for (const Chord& c : chords) {
+    const std::vector<float> x = triad({c.hz[0], c.hz[1], c.hz[2]});
+    int T = 0;
+    const std::vector<float> ch = dc.chroma(x.data(), x.size(), 44100, &T);
+    REQUIRE(T == 30);
+    double mean[12] = {};
+    for (int t = 0; t < T; ++t)
+      for (int p = 0; p < 12; ++p) {
+        REQUIRE((ch[size_t(t) * 12 + size_t(p)] >= 0.f && ch[size_t(t) * 12 + size_t(p)] <= 1.f));
+        mean[p] += ch[size_t(t) * 12 + size_t(p)] / T;
+      }
+    std::vector<int> order(12);
+    for (int p = 0; p < 12; ++p) order[size_t(p)] = p;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return mean[a] > mean[b]; });
+    std::vector<int> top(order.begin(), order.begin() + 3), want = c.classes;
+    std::sort(top.begin(), top.end());
+    std::sort(want.begin(), want.end());
+    std::string got;
+    for (int p = 0; p < 12; ++p) got += std::to_string(mean[p]) + " ";
+    INFO(c.name << ": mean chroma " << got);
+    CHECK(top == want);
+  }
+}
+
+TEST_CASE("madmom: a deep chroma network of the wrong shape is refused naming the manifest") {
+  const std::string d = choreo::test::make_temp_dir("madmom_chroma_bad");
+  write(d, "manifest.json",
+        "{\"chroma_dnn\": {\"layers\": [{\"type\": \"FeedForwardLayer\", \"activation_fn\": \"tanh\"}, {}, {}, {}]}}");
+  CHECK_THROWS_WITH(MadmomChroma(d), Catch::Contains("manifest.json") && Catch::Contains("relu FeedForwardLayer"));
+  write(d, "manifest.json", "{\"chroma_dnn\": {\"layers\": [{}, {}]}}");
+  CHECK_THROWS_WITH(MadmomChroma(d), Catch::Contains("fewer than 4"));
 }
