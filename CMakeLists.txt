@@ -15,6 +15,7 @@ option(CHOREO_OPENMP "Use OpenMP threads" ON)
 option(CHOREO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CHOREO_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CHOREO_TESTS "Build the tests" ON)
+set(CHOREO_CORE_OPT "" CACHE STRING "Extra compile flags for core alone (CI's -O0 sanitizer build: -O1)")
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(CHOREO_ARCH STREQUAL "native")

@@ -25,7 +25,7 @@ DbnBeatTracker::DbnBeatTracker(const DbnBeatOptions& opt) : opt_(opt) {
       const double z = std::log2(60.0 * opt.fps / i / opt.prior_bpm) / opt.prior_octaves;
       lp = -opt.prior_weight * 0.5 * z * z * i;  // per frame, times the frames of one beat
     }
-    beat_prior_.push_back(float(lp));
+    beat_prior_.push_back(lp);
   }
   const int I = int(intervals_.size());
   from_.assign(size_t(I), {});
@@ -39,7 +39,7 @@ DbnBeatTracker::DbnBeatTracker(const DbnBeatOptions& opt) : opt_(opt) {
       sum += p[size_t(j)];
     }
     for (int j = 0; j < I; ++j)
-      if (p[size_t(j)] > 0) from_[size_t(j)].push_back({i, float(std::log(p[size_t(j)] / sum))});
+      if (p[size_t(j)] > 0) from_[size_t(j)].push_back({i, std::log(p[size_t(j)] / sum)});
   }
 }
 
@@ -59,65 +59,76 @@ std::vector<double> DbnBeatTracker::track(const std::vector<float>& act) const {
     offset[size_t(i)] = o;
     o += intervals_[size_t(i)];
   }
+  // Observation log-likelihoods (computed in float, as madmom does) and their prefix sums in double:
+  // beat_sum[x] = sum of lb(s) over s < x, rest_sum likewise for ln.
   const float eps = float(opt_.activation_floor);
   const float inv_rest = float(1.0 / (opt_.observation_lambda - 1.0));
-  std::vector<float> cur(static_cast<size_t>(num_states_)), prev(static_cast<size_t>(num_states_));  // [S] log scores
-  std::vector<std::uint8_t> back(size_t(T) * size_t(I));                   // [T][I] best predecessor interval
-  std::vector<float> at_end(static_cast<size_t>(I));                                    // [I] score of (i, i-1) at t-1
-
-  auto obs = [&](long t, float& lb, float& ln) {
+  std::vector<double> beat_sum(size_t(T) + 1, 0.0), rest_sum(size_t(T) + 1, 0.0);  // [T+1]
+  for (long t = 0; t < T; ++t) {
     const float a = std::clamp(act[size_t(first + t)], eps, 1.f - eps);
-    lb = std::log(a);
-    ln = std::log((1.f - a) * inv_rest);
-  };
-  {
-    float lb, ln;
-    obs(0, lb, ln);
-    const float init = -std::log(float(num_states_));
-    for (int i = 0; i < I; ++i)
-      for (int p = 0; p < intervals_[size_t(i)]; ++p)
-        prev[size_t(offset[size_t(i)] + p)] = init + beat_prior_[size_t(i)] + (p < beat_positions_[size_t(i)] ? lb : ln);
+    beat_sum[size_t(t) + 1] = beat_sum[size_t(t)] + double(std::log(a));
+    rest_sum[size_t(t) + 1] = rest_sum[size_t(t)] + double(std::log((1.f - a) * inv_rest));
   }
+  auto obs = [&](long t, bool beat) {
+    const std::vector<double>& sum = beat ? beat_sum : rest_sum;
+    return sum[size_t(t) + 1] - sum[size_t(t)];
+  };
+  // Inside a beat a state has one predecessor, so a path at position q0 at frame t0 is at q0 + k at
+  // frame t0 + k: its score only adds observations, a difference of prefix sums. walk() is that sum
+  // over frames t0+1 .. t1 for interval i (beat states while the position is below beat_positions).
+  auto walk = [&](int i, long t0, int q0, long t1) {
+    const long beats = std::clamp<long>(beat_positions_[size_t(i)] - 1 - q0, 0, t1 - t0);
+    return (beat_sum[size_t(t0 + beats) + 1] - beat_sum[size_t(t0) + 1]) +
+           (rest_sum[size_t(t1) + 1] - rest_sum[size_t(t0 + beats) + 1]);
+  };
+  // So the Viterbi only forms, each frame, the scores of the beat-boundary states: entry[i] holds
+  // the score of (i, 0) at each of the last intervals_[i] frames (a ring, frame t in slot t mod
+  // interval), and any other state's score is an entry plus a walk. At frame 0 every state starts
+  // from the uniform initial distribution (`start`).
+  const double init = -std::log(double(num_states_));
+  auto start = [&](int i, int q) { return init + beat_prior_[size_t(i)] + obs(0, q < beat_positions_[size_t(i)]); };
+  std::vector<double> entry(static_cast<size_t>(num_states_));  // [S] rings, one per interval
+  auto score = [&](int i, int p, long t) {  // the Viterbi score of state (i, p) at frame t
+    const int n = intervals_[size_t(i)];
+    if (t >= p) return entry[size_t(offset[size_t(i)] + int((t - p) % n))] + walk(i, t - p, 0, t);
+    return start(i, int(p - t)) + walk(i, 0, int(p - t), t);
+  };
+  for (int i = 0; i < I; ++i) entry[size_t(offset[size_t(i)])] = start(i, 0);
+  std::vector<std::uint8_t> back(size_t(T) * size_t(I));  // [T][I] best predecessor interval
+  std::vector<double> at_end(static_cast<size_t>(I));     // [I] score of (i, i-1) at t-1
   for (long t = 1; t < T; ++t) {
-    float lb, ln;
-    obs(t, lb, ln);
-    for (int i = 0; i < I; ++i) at_end[size_t(i)] = prev[size_t(offset[size_t(i)] + intervals_[size_t(i)] - 1)];
-    float best_all = -std::numeric_limits<float>::infinity();
+    for (int i = 0; i < I; ++i) at_end[size_t(i)] = score(i, intervals_[size_t(i)] - 1, t - 1);
+    const double lb = obs(t, true);
     std::uint8_t* bp = &back[size_t(t) * size_t(I)];
     for (int j = 0; j < I; ++j) {
-      const int n = intervals_[size_t(j)], nb = beat_positions_[size_t(j)];
-      const float* src = &prev[size_t(offset[size_t(j)])];
-      float* dst = &cur[size_t(offset[size_t(j)])];
       // position 0: enter from the end of any nearby tempo
-      float best = -std::numeric_limits<float>::infinity();
+      double best = -std::numeric_limits<double>::infinity();
       int arg = j;
       for (const auto& [i, lp] : from_[size_t(j)]) {
-        const float v = at_end[size_t(i)] + lp;
+        const double v = at_end[size_t(i)] + lp;
         if (v > best) {
           best = v;
           arg = i;
         }
       }
       bp[j] = std::uint8_t(arg);
-      dst[0] = best + lb + beat_prior_[size_t(j)];
-      for (int p = 1; p < nb; ++p) dst[p] = src[p - 1] + lb;
-      for (int p = std::max(1, nb); p < n; ++p) dst[p] = src[p - 1] + ln;
-      for (int p = 0; p < n; ++p) best_all = std::max(best_all, dst[p]);
+      // Frame t's slot held frame t - interval, whose last use was at_end above.
+      entry[size_t(offset[size_t(j)] + int(t % intervals_[size_t(j)]))] = best + lb + beat_prior_[size_t(j)];
     }
-    for (float& v : cur) v -= best_all;  // renormalise: keeps float precision over long songs
-    std::swap(cur, prev);
   }
   // Best final state, then walk back.
   int si = 0, sp = 0;
   {
-    float best = -std::numeric_limits<float>::infinity();
+    double best = -std::numeric_limits<double>::infinity();
     for (int i = 0; i < I; ++i)
-      for (int p = 0; p < intervals_[size_t(i)]; ++p)
-        if (prev[size_t(offset[size_t(i)] + p)] > best) {
-          best = prev[size_t(offset[size_t(i)] + p)];
+      for (int p = 0; p < intervals_[size_t(i)]; ++p) {
+        const double v = score(i, p, T - 1);
+        if (v > best) {
+          best = v;
           si = i;
           sp = p;
         }
+      }
   }
   std::vector<std::uint8_t> is_beat(static_cast<size_t>(T));  // [T] path is in a beat state
   for (long t = T - 1; t >= 0; --t) {

@@ -9,8 +9,11 @@
 //   2.2e-16 dropped (so each interval reaches only intervals within about +-36 %).
 // - Observations: positions p < i / obs_lambda are "beat" states with likelihood a[t], the others
 //   (1 - a[t]) / (obs_lambda - 1), a = the beat activation.
-// - Viterbi in float log space, renormalised every frame. Only the beat-boundary states have a
-//   choice of predecessor, so the back-pointers are [T][I] bytes, not [T][S].
+// - Viterbi in double log space (madmom's precision; the observation logs in float, as madmom
+//   computes them). Only the beat-boundary states have a choice of predecessor: so the back-pointers
+//   are [T][I] bytes, not [T][S], and each frame forms only the I entry scores, every other
+//   state's score being an entry plus a sum of observations (prefix sums): O(transitions) per
+//   frame instead of O(S).
 // - Each run of consecutive beat-state frames on the best path yields one beat, placed at the
 //   activation maximum inside the run.
 // Frames before the first / after the last activation >= `threshold` are not tracked; an activation
@@ -51,10 +54,10 @@ class DbnBeatTracker {
   DbnBeatOptions opt_;
   std::vector<int> intervals_;                // [I] beat periods in frames
   std::vector<int> beat_positions_;           // [I] positions p < this are beat states
-  std::vector<float> beat_prior_;             // [I] log prior of one whole beat at interval i
+  std::vector<double> beat_prior_;            // [I] log prior of one whole beat at interval i
   int num_states_ = 0;
   // Sparse tempo transitions into interval j: from_[j] lists (i, log p(i -> j)).
-  std::vector<std::vector<std::pair<int, float>>> from_;
+  std::vector<std::vector<std::pair<int, double>>> from_;
 };
 
 // Tempo in bpm from beat times: 60 / the mean of the inter-beat intervals within -20 %..+25 % of

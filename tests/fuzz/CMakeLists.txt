@@ -32,7 +32,7 @@ if(CHOREO_SANITIZE)
   # The sanitizer build (CHOREO_SANITIZE, as CI configures it): the libraries are already
   # instrumented for the fuzzer (top-level CMakeLists.txt), so the targets link them as they are.
   set(FUZZ_COMPILE "")
-  set(CORE_LIB choreo_core)
+  set(CORE_LIB choreo_nn)  # the checkpoint format lives in nn
   set(NN_LIB choreo_method)
   set(MOTION_LIB choreo_motion)
   set(AUDIO_LIB choreo_audio)
