@@ -15,7 +15,10 @@ option(CHOREO_OPENMP "Use OpenMP threads" ON)
 option(CHOREO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CHOREO_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CHOREO_TESTS "Build the tests" ON)
-set(CHOREO_CORE_OPT "" CACHE STRING "Extra compile flags for core alone (CI's -O0 sanitizer build: -O1)")
+# A sanitizer build may compile at -O0 (about half the compile time of -O1) but for the libraries
+# whose loops the tests run millions of times — the engine, the audio front-end, the motion code:
+# CHOREO_NUMERIC_OPT (CI: -O1) applies to those alone.
+set(CHOREO_NUMERIC_OPT "" CACHE STRING "Extra compile flags for core, audio and motion (CI's -O0 sanitizer build: -O1)")
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(CHOREO_ARCH STREQUAL "native")

@@ -9,3 +9,6 @@ endif()
 add_library(choreo_audio STATIC ${AUDIO_SOURCES})
 target_include_directories(choreo_audio PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(choreo_audio PUBLIC choreo_core PkgConfig::SNDFILE kissfft::kissfft-float)
+if(CHOREO_NUMERIC_OPT)  # see the top-level CMakeLists.txt
+  target_compile_options(choreo_audio PRIVATE ${CHOREO_NUMERIC_OPT})
+endif()

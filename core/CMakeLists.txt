@@ -5,9 +5,7 @@ if(CHOREO_OPENMP)
   list(APPEND CORE_LIBS OpenMP::OpenMP_CXX)
 endif()
 choreo_variant_library(choreo_core SOURCES ${CORE_SOURCES} PUBLIC_LIBS ${CORE_LIBS})
-# A sanitizer build may compile everything at -O0 (the quickest to compile) but the engine itself,
-# whose kernels the tests run millions of times: CHOREO_CORE_OPT (e.g. -O1) applies to core alone.
-if(CHOREO_CORE_OPT)
-  target_compile_options(choreo_core PRIVATE ${CHOREO_CORE_OPT})
-  target_compile_options(choreo_core64 PRIVATE ${CHOREO_CORE_OPT})
+if(CHOREO_NUMERIC_OPT)  # see the top-level CMakeLists.txt
+  target_compile_options(choreo_core PRIVATE ${CHOREO_NUMERIC_OPT})
+  target_compile_options(choreo_core64 PRIVATE ${CHOREO_NUMERIC_OPT})
 endif()

@@ -11,3 +11,6 @@ target_include_directories(choreo_motion PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(choreo_motion PUBLIC choreo_core)
 # Where MotionPack::default_dir() finds the pack this repository ships (override: $CHOREO_PACK).
 target_compile_definitions(choreo_motion PRIVATE CHOREO_DEFAULT_PACK="${CMAKE_SOURCE_DIR}/assets/pack")
+if(CHOREO_NUMERIC_OPT)  # see the top-level CMakeLists.txt
+  target_compile_options(choreo_motion PRIVATE ${CHOREO_NUMERIC_OPT})
+endif()
