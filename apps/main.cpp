@@ -1,4 +1,8 @@
 // choreo: one binary, many subcommands (`choreo --help`, `choreo CMD --help`).
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <new>
 #include <string>
@@ -15,7 +19,25 @@ static void print_help() {
   std::cout << "\nRun `choreo COMMAND --help` for a command's options.\n";
 }
 
+// Huge pages for the big buffers (decoded audio, spectrogram rows, model inputs). Where the kernel
+// gives transparent huge pages only on request ("madvise", Debian's default), glibc's malloc asks
+// for them only if its tunable says so, and reads tunables once at start-up: so choreo starts
+// itself again, once, with the tunable set. Page faults on fresh memory were about a fifth of
+// `choreo features`' CPU time (benchmarks/audio_speed.sh). Results do not depend on it;
+// CHOREO_NO_HUGEPAGES=1 (or a GLIBC_TUNABLES that already names the tunable) skips it, and a failed
+// exec just carries on.
+static void prefer_huge_pages(char** argv) {
+  if (std::getenv("CHOREO_NO_HUGEPAGES")) return;
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;
+  const std::string value =
+      std::string(tunables ? tunables : "") + (tunables && *tunables ? ":" : "") + "glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+}
+
 int main(int argc, char** argv) {
+  prefer_huge_pages(argv);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     print_help();
