@@ -5,7 +5,8 @@
 //
 // Metadata keys: "model" = "CAUPredictor", "options" (CAUPredictorOptions JSON), "vocabulary"
 // (the V tags, comma-separated, SOD/EOD/NIL last), "unit_beats" (V integers, 0 for the special
-// tokens), plus whatever the trainer adds (seed, epochs, losses, ...).
+// tokens), plus whatever the trainer adds (seed, epochs, losses, ...; train-cau writes "features",
+// the audio front-end the model learned from: default or madmom, absent in older files = default).
 #pragma once
 #include <map>
 #include <memory>
