@@ -49,6 +49,9 @@ std::vector<double> parse_times(const std::string& text, const std::string& path
   int lineno = 0;
   while (std::getline(in, line)) {
     ++lineno;
+    // The checks below walk the line as a C string; a NUL would hide what follows it.
+    if (line.find('\0') != std::string::npos)
+      throw std::runtime_error(path + ": line " + std::to_string(lineno) + ": holds a NUL byte (not a text file of times)");
     const size_t a = line.find_first_not_of(" \t\r");
     if (a == std::string::npos || line[a] == '#') continue;
     const std::string where = path + ": line " + std::to_string(lineno) + ": ";

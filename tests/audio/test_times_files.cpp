@@ -32,6 +32,7 @@ TEST_CASE("times files: every malformed line is an error naming file and line") 
       {"nan", "not a time"},             {"1e", "not a time"},               {"1,5", "not a time"},
       {"+1", "not a time"},              {"-0.5", "negative"},               {"1e300", "beyond 24 hours"},
       {"86401", "beyond 24 hours"},      {"0.2", "must increase"},           {"0.5", "must increase"},
+      {std::string("1.0\0junk", 8), "NUL byte"}, {std::string("\0", 1), "NUL byte"},
   };
   for (const auto& [line, expect] : cases) {
     const std::string p = dir + "/t.txt";
