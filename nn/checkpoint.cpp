@@ -1,6 +1,7 @@
 // See checkpoint.h.
 #include "nn/checkpoint.h"
 
+#include <limits>
 #include <stdexcept>
 
 namespace choreo::nn {
@@ -36,7 +37,10 @@ CheckpointInfo checkpoint_info(const SafetensorsFile& f) {
   CheckpointInfo info;
   info.model_type = get("model_type");
   info.config_json = get("config");
-  info.step = static_cast<long>(parse_u64(f, "step"));
+  const std::uint64_t step = parse_u64(f, "step");
+  if (step > static_cast<std::uint64_t>(std::numeric_limits<long>::max()))
+    throw std::runtime_error(f.path + ": checkpoint metadata 'step' is out of range: '" + f.metadata.at("step") + "'");
+  info.step = static_cast<long>(step);
   info.seed = parse_u64(f, "seed");
   info.rng_offset = parse_u64(f, "rng_offset");
   for (const auto& [k, v] : f.metadata)

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -202,5 +203,19 @@ TEST_CASE("checkpoint: the caller's extra tensors come back by name and value, a
   f.tensors.emplace_back("stray", kept);
   save_safetensors(path, f.tensors, f.metadata);
   CHECK_THROWS_WITH(load_checkpoint(path, m), Catch::Contains(path + ": stray: unexpected tensor"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("checkpoint: a step beyond what a long holds is refused, not wrapped", "[checkpoint]") {
+  const std::string dir = test::make_temp_dir("ckpt-step");
+  const std::string path = dir + "/c.safetensors";
+  Generator gen(3);
+  InpaintNet m(InpaintNetOptions::preset("root"), gen);
+  save_checkpoint(path, m, nullptr, CheckpointInfo{m.type(), m.options.to_json(), 5, 3, 7, {}, {}});
+  SafetensorsFile f = load_safetensors(path);
+  f.metadata["step"] = "9223372036854775807";  // LONG_MAX: still a step
+  CHECK(checkpoint_info(f).step == std::numeric_limits<long>::max());
+  f.metadata["step"] = "9223372036854775808";  // LONG_MAX + 1 used to come back negative
+  CHECK_THROWS_WITH(checkpoint_info(f), Catch::Contains(path) && Catch::Contains("'step' is out of range"));
   std::filesystem::remove_all(dir);
 }
