@@ -158,20 +158,18 @@ Audio decode_audio(const std::string& path, DecodedInfo* info, const DecodeOptio
   for (;;) {
     const sf_count_t got = sf_readf_float(sf.f, buf.data(), block);
     if (got <= 0) break;
-    const size_t at = out.samples.size();
-    out.samples.resize(at + size_t(got));  // grows within the reserved length: no per-sample push_back
-    float* dst = out.samples.data() + at;
-    if (ch == 1) {
-      std::copy(buf.begin(), buf.begin() + got, dst);
-    } else if (ch == 2) {
-      for (sf_count_t i = 0; i < got; ++i) dst[i] = (buf[size_t(2 * i)] + buf[size_t(2 * i + 1)]) * inv;
-    } else {
+    // Mix down in place (frame i only reads samples at or after i·ch), then append: growing by
+    // insert writes each sample once, where resize would zero the song's length first.
+    if (ch == 2) {
+      for (sf_count_t i = 0; i < got; ++i) buf[size_t(i)] = (buf[size_t(2 * i)] + buf[size_t(2 * i + 1)]) * inv;
+    } else if (ch > 2) {
       for (sf_count_t i = 0; i < got; ++i) {
         float s = 0.f;
         for (int c = 0; c < ch; ++c) s += buf[size_t(i * ch + c)];
-        dst[i] = s * inv;
+        buf[size_t(i)] = s * inv;
       }
     }
+    out.samples.insert(out.samples.end(), buf.begin(), buf.begin() + got);
   }
   const int err = sf_error(sf.f);
   if (out.samples.empty()) {
