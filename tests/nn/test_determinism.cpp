@@ -215,7 +215,7 @@ TEST_CASE("checkpoint: a step beyond what a long holds is refused, not wrapped",
   SafetensorsFile f = load_safetensors(path);
   f.metadata["step"] = "9223372036854775807";  // LONG_MAX: still a step
   CHECK(checkpoint_info(f).step == std::numeric_limits<long>::max());
-  f.metadata["step"] = "9223372036854775808";  // LONG_MAX + 1 used to come back negative
+  f.metadata["step"] = "9223372036854775808";  // LONG_MAX + 1: refused, not wrapped negative
   CHECK_THROWS_WITH(checkpoint_info(f), Catch::Contains(path) && Catch::Contains("'step' is out of range"));
   std::filesystem::remove_all(dir);
 }
