@@ -16,6 +16,7 @@
 #include "apps/method/stage2_weights.h"
 #include "core/io.h"
 #include "core/safetensors.h"
+#include "motion/blend.h"
 #include "motion/bvh.h"
 #include "motion/solver.h"
 
@@ -81,6 +82,47 @@ void print_row(const std::string& what, const std::vector<std::string>& cells) {
   std::cout << line << "\n";
 }
 
+// One ground-truth gap as curves for a figure: per frame of the window, the rotation angle (deg) of
+// a few joints relative to their parents, and the root's ground path (mm), for the truth, the blend
+// and (with nets) the inpainting.
+nlohmann::json transition_curves(const motion::Motion& m, const GapLayout& g, const InpaintModels& nets, int k) {
+  const std::vector<int> starts = gap_window_starts(m.frames(), g);
+  if (k >= static_cast<int>(starts.size()))
+    throw std::runtime_error("--curves-window " + std::to_string(k) + ": the capture has " + std::to_string(starts.size()) +
+                             " windows at this gap");
+  std::vector<std::pair<std::string, motion::Motion>> methods;
+  methods.emplace_back("truth", m.slice(starts[static_cast<size_t>(k)], g.window()));
+  methods.emplace_back("linear", methods[0].second);
+  motion::blend_linear(methods[1].second, g.gap_start(), g.gap);
+  if (nets.loaded()) {
+    methods.emplace_back("inpaint", methods[1].second);
+    InpaintModels at = nets_at_window(nets, g.window());
+    inpaint_gaps(at, g, {{&methods.back().second, 0}});
+  }
+  nlohmann::json out{{"window_start", starts[static_cast<size_t>(k)]}, {"gap_start", g.gap_start()}, {"gap", g.gap},
+                     {"fps", m.fps}};
+  const std::vector<std::string> joints = {"LeftThigh", "RightThigh", "LeftShank", "RightShank", "Spine"};
+  for (const auto& [name, mo] : methods) {
+    nlohmann::json j;
+    for (const std::string& jn : joints) {
+      const int id = mo.skeleton.find(jn);
+      if (id < 0) continue;
+      std::vector<double> deg;
+      for (int f = 0; f < mo.frames(); ++f) {
+        const Eigen::Quaterniond& q = mo.q(f, id);
+        deg.push_back(2 * std::atan2(q.vec().norm(), std::abs(q.w())) * 180 / M_PI);
+      }
+      j["joint_deg"][jn] = deg;
+    }
+    std::vector<double> x, y;
+    for (const auto& p : mo.root_pos) x.push_back(p.x()), y.push_back(p.y());
+    j["root_x_mm"] = x;
+    j["root_y_mm"] = y;
+    out["methods"][name] = j;
+  }
+  return out;
+}
+
 int run_eval_inpaint(const std::vector<std::string>& argv) {
   cli::Args args("eval-inpaint",
                  "Score stage-2 transitions: linear blending beside the inpainting nets. On ground-truth\n"
@@ -105,6 +147,8 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
       .option("--contact-height", "MM", "a foot is in contact within this height of its floor level...", "40")
       .option("--contact-speed", "MM_S", "...and slower than this horizontally (docs/method.md §6)", "500")
       .option("--seed", "S", "seed of the feature extractor's training", "0")
+      .option("--curves", "FILE", "write one ground-truth gap's joint-angle and root curves (truth, blend, nets) as JSON")
+      .option("--curves-window", "K", "which window of the first CAPTURE --curves shows (0-based)", "10")
       .threads("2", "OpenMP threads (results are identical at any count)");
   if (!args.parse(argv)) return 0;
   GapLayout layout;
@@ -135,12 +179,19 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   // The nets, if any; they must not have trained on a held-out capture.
   InpaintModels nets;
   std::string nets_note;
+  bool trained_at_gap = false;
   const std::string prefix = app::resolve_asset(args.get("--inpaint"));
   if (args.has("--inpaint") || fs::exists(prefix + "_joint.safetensors")) {
     nets = load_inpaint_models(prefix);
     // train-inpaint trains on every DATA/raw_c3d capture but the one it records as held out.
     const auto meta = load_safetensors(prefix + "_joint.safetensors").metadata;
     const auto it = meta.find("val_capture");
+    const auto ex = meta.find("excluded_captures");  // comma-separated; never read in training
+    auto excluded = [&](const std::string& h) {
+      if (ex == meta.end()) return false;
+      const std::string list = "," + ex->second + ",";
+      return list.find("," + h + ",") != std::string::npos;
+    };
     std::set<std::string> trained_captures;
     if (fs::is_directory(data + "/raw_c3d"))
       for (const auto& e : fs::directory_iterator(data + "/raw_c3d"))
@@ -149,12 +200,14 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
       std::cerr << "eval-inpaint: warning: " << prefix << "_joint.safetensors does not say which capture it held out\n";
     else
       for (const std::string& h : held_names)
-        if (it->second != h && trained_captures.count(h))
+        if (it->second != h && !excluded(h) && trained_captures.count(h))
           throw std::runtime_error(prefix + "_joint.safetensors: trained with capture " + it->second +
                                    " held out, so it has trained on " + h + ": not a held-out score");
-    nets_note = layout.gap == kGap ? "trained at this gap"
-                                   : "trained at a 64-frame gap, run here on " + std::to_string(layout.window()) +
-                                         "-frame windows (the nets are convolutional in time)";
+    const int trained_gap = nets.joint->options.frames - layout.window() + layout.gap;
+    trained_at_gap = trained_gap == layout.gap;
+    nets_note = trained_at_gap ? "trained at this gap"
+                               : "trained at a " + std::to_string(trained_gap) + "-frame gap, run here on " +
+                                     std::to_string(layout.window()) + "-frame windows (the nets are convolutional in time)";
   } else {
     nets_note = "no inpainting weights: none are shipped and --inpaint was not given";
   }
@@ -282,7 +335,10 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
               << num(ba.shift_s, 3) << " s: " << num(ba.shifted_score, 3) << "; beats at random: " << num(ba.chance_score, 3) << "\n";
   }
   if (!nets.loaded()) std::cout << "inpaint: " << nets_note << "\n";
-  else if (layout.gap != kGap) std::cout << "inpaint: " << nets_note << "\n";
+  else if (!trained_at_gap) std::cout << "inpaint: " << nets_note << "\n";
+  if (args.has("--curves"))
+    write_file_atomic(args.get("--curves"),
+                      transition_curves(held_out[0], layout, nets, args.get_int("--curves-window", 0, 1000000)).dump(1) + "\n");
   if (args.has("--json")) write_file_atomic(args.get("--json"), out.dump(1) + "\n");
   return 0;
 }

@@ -26,6 +26,20 @@ int run_train_inpaint(const std::vector<std::string>& given) {
       .option("--seed", "S", "seed of initialisation and window sampling", "0")
       .option("--plan", "PLAN", "U-Net channel plan: flat32 or 32-64-128-256", "flat32")
       .option("--val", "NAME", "capture held out for validation", "19")
+      .option("--exclude", "NAMES", "comma-separated captures not read at all (e.g. the one you report on)", "")
+      .option("--gap", "W", "gap length in frames (windows are W + 128 frames)", "64")
+      .option("--gap-input", "MODE", "what the nets see in the gap: zeroed (the paper) or blend", "zeroed")
+      .option("--loss-region", "R", "where the losses apply: window (the paper) or gap", "window")
+      .option("--init", "I", "weights: default (PyTorch's) or he (kaiming_uniform_ for ReLU, zero biases)", "default")
+      .flag("--zero-init", "start the last frame-decoder layer at zero (the pair starts at the blend)")
+      .flag("--mirror", "add each training capture's left-right mirror image")
+      .flag("--overfit-one-batch", "the diagnostic: every step trains on the first batch")
+      .option("--path-weight", "X", "weight of the root-path loss (cm, as the gap is written back)", "0")
+      .option("--foot-weight", "X", "weight of the foot-position loss through forward kinematics (cm)", "0")
+      .option("--schedule", "S", "learning rate: constant or plateau (halve after --patience flat intervals)", "constant")
+      .option("--patience", "N", "evaluation intervals without a 1% better training loss before the rate halves", "4")
+      .option("--eval-every", "N", "steps between evaluations of the curves (0: none)", "0")
+      .option("--log", "FILE", "write one JSON line per evaluation: train/val errors as ratios to the blend")
       .threads("2", "OpenMP threads (results are identical at any count)");
   app::add_checkpoint_options(args, "100");
   if (!args.parse(argv)) return 0;
@@ -36,25 +50,56 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   opt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
   opt.plan = args.get("--plan");
   if (opt.plan != "flat32" && opt.plan != "32-64-128-256") throw cli::UsageError("--plan must be flat32 or 32-64-128-256");
+  opt.gap = args.get_int("--gap", 2, 4096);
+  opt.gap_input = args.get("--gap-input");
+  opt.loss_region = args.get("--loss-region");
+  opt.zero_init = args.has("--zero-init");
+  opt.init = args.get("--init");
+  opt.mirror = args.has("--mirror");
+  opt.overfit_one_batch = args.has("--overfit-one-batch");
+  opt.path_weight = args.get_double("--path-weight", 0, 1e6);
+  opt.foot_weight = args.get_double("--foot-weight", 0, 1e6);
+  opt.schedule = args.get("--schedule");
+  opt.patience = args.get_int("--patience", 0, 1000000);
+  opt.eval_every = args.get_int("--eval-every", 0, 10000000);
+  opt.log_path = args.get("--log");
+  if (!opt.log_path.empty() && opt.eval_every == 0) throw cli::UsageError("--log needs --eval-every N");
+  try {
+    opt.validate();
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string(e.what()).substr(std::string("train-inpaint: ").size()));
+  }
+  std::vector<std::string> exclude;
+  for (size_t at = 0; !args.get("--exclude").empty() && at != std::string::npos;) {
+    const std::string list = args.get("--exclude");
+    const size_t comma = list.find(',', at);
+    const std::string name = list.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    if (name.empty()) throw cli::UsageError("--exclude: an empty capture name");
+    if (name == args.get("--val")) throw cli::UsageError("--exclude: " + name + " is the --val capture");
+    exclude.push_back(name);
+    at = comma == std::string::npos ? comma : comma + 1;
+  }
   const std::string prefix = args.get("-o");
   opt.checkpoint = app::checkpoint_plan(args, "train-inpaint", argv, prefix);
   std::vector<motion::Motion> train, val;
-  load_captures(args.get("--data") + "/raw_c3d", args.get("--val"), &train, &val);
+  load_captures(args.get("--data") + "/raw_c3d", args.get("--val"), &train, &val, exclude);
   if (val.empty()) std::cerr << "train-inpaint: warning: no capture named " << args.get("--val") << ", no validation\n";
   InpaintModels models;
   InpaintReport r = train_inpaint(models, train, val, opt);
   auto num = [](double v) { return std::to_string(v); };
   save_inpaint_models(models, prefix,
                       {{"model", "InpaintNet"}, {"seed", std::to_string(opt.seed)}, {"steps", std::to_string(r.steps)},
-                       {"batch", std::to_string(opt.batch)}, {"plan", opt.plan},
-                       {"val_capture", args.get("--val")}, {"val_windows", std::to_string(r.val_windows)},
-                       {"val_deg_inpaint", num(r.val_deg_inpaint)}, {"val_deg_linear", num(r.val_deg_linear)},
-                       {"val_root_mm_inpaint", num(r.val_root_mm_inpaint)}, {"val_root_mm_linear", num(r.val_root_mm_linear)}});
+                       {"batch", std::to_string(opt.batch)}, {"plan", opt.plan}, {"gap", std::to_string(opt.gap)},
+                       {"val_capture", args.get("--val")}, {"excluded_captures", args.get("--exclude")},
+                       {"val_windows", std::to_string(r.val_windows)},
+                       {"val_deg_inpaint", num(r.val_inpaint.joint_deg)}, {"val_deg_linear", num(r.val_linear.joint_deg)},
+                       {"val_root_mm_inpaint", num(r.val_inpaint.root_mm)}, {"val_root_mm_linear", num(r.val_linear.root_mm)},
+                       {"val_foot_mm_inpaint", num(r.val_inpaint.foot_mm)}, {"val_foot_mm_linear", num(r.val_linear.foot_mm)}});
   app::remove_checkpoint(opt.checkpoint);
   std::cout << "wrote " << prefix << "_joint.safetensors and " << prefix << "_root.safetensors after " << r.steps
-            << " steps\nheld-out gaps (" << r.val_windows << " windows of 64 frames): joint error " << r.val_deg_inpaint
-            << " deg inpainted vs " << r.val_deg_linear << " deg linear blend; root " << r.val_root_mm_inpaint
-            << " mm vs " << r.val_root_mm_linear << " mm\n";
+            << " steps\nheld-out gaps (" << r.val_windows << " windows of " << opt.gap << " frames), inpainted vs linear blend: joint "
+            << r.val_inpaint.joint_deg << " vs " << r.val_linear.joint_deg << " deg; root " << r.val_inpaint.root_mm << " vs "
+            << r.val_linear.root_mm << " mm; feet " << r.val_inpaint.foot_mm << " vs " << r.val_linear.foot_mm << " mm\n";
   return 0;
 }
 

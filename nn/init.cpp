@@ -23,6 +23,12 @@ void kaiming_uniform_a_sqrt5(Tensor& weight, Generator& gen) {
   uniform(weight, f > 0 ? 1.0 / std::sqrt(static_cast<double>(f)) : 0.0, gen);
 }
 
+void kaiming_uniform_relu(Tensor& weight, Generator& gen) {
+  // gain = √2; bound = √3 · gain / √fan_in = √(6 / fan_in)
+  const index_t f = fan_in(weight.shape());
+  uniform(weight, f > 0 ? std::sqrt(6.0 / static_cast<double>(f)) : 0.0, gen);
+}
+
 void normal(Tensor& t, double mean, double stddev, Generator& gen) {
   fill_normal(t, static_cast<real>(mean), static_cast<real>(stddev), gen);
 }

@@ -16,6 +16,10 @@ namespace choreo::nn::init {
 index_t fan_in(const Shape& weight);
 void uniform(Tensor& t, double bound, Generator& gen);  // U(−bound, bound)
 void kaiming_uniform_a_sqrt5(Tensor& weight, Generator& gen);
+// torch.nn.init.kaiming_uniform_(w, nonlinearity='relu'): U(−√(6/fan_in), √(6/fan_in)). Not a
+// default of any module: deep plain ReLU stacks train with it where the default's variance
+// (a third of it) fades layer by layer.
+void kaiming_uniform_relu(Tensor& weight, Generator& gen);
 void normal(Tensor& t, double mean, double stddev, Generator& gen);
 
 }  // namespace choreo::nn::init

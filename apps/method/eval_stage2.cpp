@@ -237,23 +237,6 @@ GaussianStats reference_stats(const MotionFeatures& feat, const std::vector<Moti
 // ---------------------------------------------------------------------------------------------
 // The nets at any window
 
-InpaintModels nets_at_window(const InpaintModels& nets, int frames) {
-  InpaintModels out;
-  auto copy = [&](const nn::InpaintNet& src) {
-    nn::InpaintNetOptions o = src.options;
-    o.frames = frames;
-    Generator gen(0);
-    auto dst = std::make_unique<nn::InpaintNet>(o, gen);
-    const auto sp = src.named_parameters();
-    auto dp = dst->named_parameters();
-    for (size_t i = 0; i < sp.size(); ++i) dp[i].second.copy_from(sp[i].second);
-    return dst;
-  };
-  out.joint = copy(*nets.joint);
-  out.root = copy(*nets.root);
-  return out;
-}
-
 void inpaint_gaps(InpaintModels& nets, const GapLayout& g, const std::vector<GapJob>& jobs) {
   if (jobs.empty()) return;
   const index_t T = g.window(), Pj = nets.joint->options.params, N = static_cast<index_t>(jobs.size());
@@ -269,26 +252,7 @@ void inpaint_gaps(InpaintModels& nets, const GapLayout& g, const std::vector<Gap
     motion_window(*jobs[static_cast<size_t>(n)].motion, jobs[static_cast<size_t>(n)].window_start, static_cast<int>(T),
                   base_j.data() + n * T * Pj, base_r.data() + n * T * 7);
   std::vector<float> out_j(base_j.size()), out_r(base_r.size());
-  constexpr index_t kBatch = 8;
-  NoGradGuard ng;
-  nets.joint->eval();
-  nets.root->eval();
-  Progress progress("inpaint gaps", (N + kBatch - 1) / kBatch);
-  for (index_t at = 0; at < N; at += kBatch) {
-    const index_t b = std::min(kBatch, N - at);
-    auto run = [&](nn::InpaintNet& net, const std::vector<float>& base, std::vector<float>& out, index_t P) {
-      Tensor in = Tensor::empty({b, T, P});
-      std::copy(base.begin() + at * T * P, base.begin() + (at + b) * T * P, in.data());
-      for (index_t n = 0; n < b; ++n)
-        std::fill_n(in.data() + (n * T + g.gap_start()) * P, g.gap * P, real(0));
-      Tensor y = net.forward(in);
-      for (index_t i = 0; i < b * T * P; ++i) out[static_cast<size_t>(at * T * P + i)] = y.data()[i] + base[static_cast<size_t>(at * T * P + i)];
-    };
-    run(*nets.joint, base_j, out_j, Pj);
-    run(*nets.root, base_r, out_r, 7);
-    progress.tick("windows");
-  }
-  progress.done();
+  run_inpaint_nets(nets, N, g.gap_start(), g.gap, base_j.data(), base_r.data(), out_j.data(), out_r.data());
   for (index_t n = 0; n < N; ++n) {
     const GapJob& j = jobs[static_cast<size_t>(n)];
     write_gap(*j.motion, j.window_start, j.window_start + g.gap_start(), g.gap, out_j.data() + n * T * Pj, out_r.data() + n * T * 7);

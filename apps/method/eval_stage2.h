@@ -84,9 +84,6 @@ MotionFeatures load_motion_features(const std::string& path);
 // Gaussian statistics of the codes of every segment (every kSegmentHop frames) of `motions`.
 GaussianStats reference_stats(const MotionFeatures& feat, const std::vector<motion::Motion>& motions);
 
-// The nets, copied to run on windows of `frames` frames (they are convolutional in time; the
-// copies share no storage with the originals).
-InpaintModels nets_at_window(const InpaintModels& nets, int frames);
 // One gap for the nets: the window of `motion` that starts at `window_start`, whose gap
 // [window_start + g.gap_start(), + g.gap) already holds the linear blend (the nets see that window
 // with the gap zeroed and add their output to the blend, as `choreo dance` runs them).

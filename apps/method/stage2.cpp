@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <stdexcept>
 
@@ -17,6 +18,7 @@
 #include "motion/quat.h"
 #include "motion/solver.h"
 #include "nn/checkpoint.h"
+#include "nn/init.h"
 
 namespace fs = std::filesystem;
 
@@ -101,62 +103,51 @@ void write_gap(Motion& m, int start, int gap_start, int gap_len, const float* jo
 
 namespace {
 
-// Runs both nets on N windows. joint_in [N, T, Pj], root_in [N, T, 7] with gaps already zeroed.
-void run_models(InpaintModels& models, const Tensor& joint_in, const Tensor& root_in, const Tensor& joint_lin,
-                const Tensor& root_lin, Tensor* joint_out, Tensor* root_out) {
-  NoGradGuard ng;
-  models.joint->eval();
-  models.root->eval();
-  *joint_out = add(models.joint->forward(joint_in), joint_lin);
-  *root_out = add(models.root->forward(root_in), root_lin);
-}
-
-void zero_gap(Tensor& x) {
-  const index_t N = x.size(0), T = x.size(1), P = x.size(2);
-  for (index_t n = 0; n < N; ++n)
-    for (index_t t = kGapStart; t < kGapStart + kGap && t < T; ++t)
-      std::fill_n(x.data() + (n * T + t) * P, P, real(0));
-}
-
-void fill_inputs(const Motion& m, int start, Tensor& joint, Tensor& root, index_t n) {
-  const index_t Pj = joint.size(2);
-  std::vector<float> jw(static_cast<size_t>(kWindow * Pj)), rw(kWindow * 7);
-  motion_window(m, start, jw.data(), rw.data());
-  std::copy(jw.begin(), jw.end(), joint.data() + n * kWindow * Pj);
-  std::copy(rw.begin(), rw.end(), root.data() + n * kWindow * 7);
-}
-
-// The window's linear-blend baseline (gap slerped/lerped between its bounding frames): the nets
-// predict a residual on top of it, so an untrained or unsure net degrades to the baseline rather
-// than to noise. (The input they see is still the paper's: the gap zeroed.)
-void fill_linear(const Motion& m, int start, Tensor& joint, Tensor& root, index_t n) {
-  const int first = std::max(0, start), last = std::min(m.frames(), start + kWindow);
+// Frames [start, start + T) of m as network features, with the gap [start + gs, + G) replaced by
+// its linear blend: the base the nets correct (and, with gap_input "blend", what they see).
+void blended_window(const Motion& m, int start, int T, int gs, int G, float* joint, float* root) {
+  const int first = std::max(0, start), last = std::min(m.frames(), start + T);
   Motion w = m.slice(first, last - first);
-  const int gs = start + kGapStart - first;
-  if (gs >= 1 && gs + kGap < w.frames()) motion::blend_linear(w, gs, kGap);
-  fill_inputs(w, start - first, joint, root, n);
+  const int g = start + gs - first;
+  if (g >= 1 && g + G < w.frames()) motion::blend_linear(w, g, G);
+  motion_window(w, start - first, T, joint, root);
 }
 
-std::vector<float> row(const Tensor& t, index_t n) {
-  const index_t per = t.size(1) * t.size(2);
-  return std::vector<float>(t.data() + n * per, t.data() + (n + 1) * per);
+void check_gap_input(const std::string& mode, const std::string& where) {
+  if (mode != "zeroed" && mode != "blend")
+    throw std::runtime_error(where + ": gap input must be 'zeroed' or 'blend', not '" + mode + "'");
 }
 
-// Gap errors of `test` against `truth`: mean joint angle (deg) and root position error (mm).
-void gap_errors(const Motion& truth, const Motion& test, int gs, int len, double* deg, double* mm) {
-  double a = 0, p = 0;
-  for (int f = gs; f < gs + len; ++f) {
-    for (int j = 1; j < truth.joints(); ++j) a += motion::geodesic(truth.q(f, j), test.q(f, j));
-    p += (truth.root_pos[static_cast<size_t>(f)] - test.root_pos[static_cast<size_t>(f)]).norm();
-  }
-  *deg = a * (180.0 / M_PI) / (len * (truth.joints() - 1));
-  *mm = p / len;
+// The nets' input from base windows [N, T, P]: a copy, its gap zeroed unless the nets see the blend.
+Tensor net_input(const float* base, index_t N, index_t T, index_t P, int gs, int G, bool zero_gap) {
+  Tensor x = Tensor::empty({N, T, P});
+  std::copy(base, base + N * T * P, x.data());
+  if (zero_gap)
+    for (index_t n = 0; n < N; ++n) std::fill_n(x.data() + (n * T + gs) * P, G * P, real(0));
+  return x;
 }
 
-std::shared_ptr<nn::InpaintNet> make_net(int params, const std::string& plan, Generator& gen) {
-  nn::InpaintNetOptions o = nn::InpaintNetOptions::preset(params == 7 ? "root" : "joint", plan);
+std::shared_ptr<nn::InpaintNet> make_net(int params, const InpaintTrainOptions& opt, int frames, Generator& gen) {
+  nn::InpaintNetOptions o = nn::InpaintNetOptions::preset(params == 7 ? "root" : "joint", opt.plan);
   o.params = params;
-  return std::make_shared<nn::InpaintNet>(o, gen);
+  o.frames = frames;
+  auto net = std::make_shared<nn::InpaintNet>(o, gen);
+  if (opt.init == "he") {
+    // About 25 ReLU layers deep with no normalisation: under PyTorch's default the signal's
+    // variance shrinks about sixfold per layer, and the untrained net's output is its last biases.
+    for (auto& [name, t] : net->named_parameters()) {
+      if (t.dim() >= 2) nn::init::kaiming_uniform_relu(t, gen);
+      else std::fill_n(t.data(), t.numel(), real(0));
+    }
+  }
+  if (opt.zero_init) {
+    // The last frame-decoder conv starts at zero, so the pair starts exactly at the blend; its
+    // gradient is not zero, so it leaves zero at the first step.
+    const std::string last = "frame_dec." + std::to_string(2 * (o.frame_layers - 1)) + ".";
+    for (auto& [name, t] : net->named_parameters())
+      if (name.rfind(last, 0) == 0) std::fill_n(t.data(), t.numel(), real(0));
+  }
+  return net;
 }
 
 // The two sub-models as one module ("joint.*", "root.*") so that one optimizer and one checkpoint
@@ -171,6 +162,44 @@ class InpaintPair : public nn::Module {
 
 }  // namespace
 
+void run_inpaint_nets(InpaintModels& nets, index_t N, int gap_start, int gap, const float* base_j, const float* base_r,
+                      float* out_j, float* out_r) {
+  const index_t T = nets.joint->options.frames, Pj = nets.joint->options.params;
+  check_gap_input(nets.gap_input, "inpainting nets");
+  const bool zero = nets.gap_input == "zeroed";
+  constexpr index_t kBatch = 8;
+  NoGradGuard ng;
+  nets.joint->eval();
+  nets.root->eval();
+  for (index_t at = 0; at < N; at += kBatch) {
+    const index_t b = std::min(kBatch, N - at);
+    auto run = [&](nn::InpaintNet& net, const float* base, float* out, index_t P) {
+      Tensor y = net.forward(net_input(base + at * T * P, b, T, P, gap_start, gap, zero));
+      for (index_t i = 0; i < b * T * P; ++i) out[at * T * P + i] = y.data()[i] + base[at * T * P + i];
+    };
+    run(*nets.joint, base_j, out_j, Pj);
+    run(*nets.root, base_r, out_r, 7);
+  }
+}
+
+InpaintModels nets_at_window(const InpaintModels& nets, int frames) {
+  InpaintModels out;
+  out.gap_input = nets.gap_input;
+  auto copy = [&](const nn::InpaintNet& src) {
+    nn::InpaintNetOptions o = src.options;
+    o.frames = frames;
+    Generator gen(0);
+    auto dst = std::make_unique<nn::InpaintNet>(o, gen);
+    const auto sp = src.named_parameters();
+    auto dp = dst->named_parameters();
+    for (size_t i = 0; i < sp.size(); ++i) dp[i].second.copy_from(sp[i].second);
+    return dst;
+  };
+  out.joint = copy(*nets.joint);
+  out.root = copy(*nets.root);
+  return out;
+}
+
 void inpaint_transitions(motion::StitchedDance& dance, InpaintModels& models) {
   Motion& m = dance.motion;
   std::vector<const motion::TransitionWindow*> todo;
@@ -183,84 +212,291 @@ void inpaint_transitions(motion::StitchedDance& dance, InpaintModels& models) {
   if (models.joint->options.params != Pj)
     throw std::runtime_error("inpainting model expects " + std::to_string(models.joint->options.params) +
                              " joint parameters, the skeleton has " + std::to_string(Pj));
-  Tensor ji = Tensor::empty({N, kWindow, Pj}), ri = Tensor::empty({N, kWindow, 7});
-  Tensor jl = Tensor::empty({N, kWindow, Pj}), rl = Tensor::empty({N, kWindow, 7});
-  for (index_t n = 0; n < N; ++n) {
-    fill_inputs(m, todo[static_cast<size_t>(n)]->gap_start - kGapStart, ji, ri, n);
-    fill_linear(m, todo[static_cast<size_t>(n)]->gap_start - kGapStart, jl, rl, n);
-  }
-  zero_gap(ji);
-  zero_gap(ri);
-  Tensor jo, ro;
-  run_models(models, ji, ri, jl, rl, &jo, &ro);
+  InpaintModels at = models.joint->options.frames == kWindow ? models : nets_at_window(models, kWindow);
+  std::vector<float> bj(static_cast<size_t>(N * kWindow * Pj)), br(static_cast<size_t>(N * kWindow * 7));
+  for (index_t n = 0; n < N; ++n)  // every input is read before any gap is written (windows may overlap)
+    blended_window(m, todo[static_cast<size_t>(n)]->gap_start - kGapStart, kWindow, kGapStart, kGap,
+                   bj.data() + n * kWindow * Pj, br.data() + n * kWindow * 7);
+  std::vector<float> oj(bj.size()), orr(br.size());
+  run_inpaint_nets(at, N, kGapStart, kGap, bj.data(), br.data(), oj.data(), orr.data());
   for (index_t n = 0; n < N; ++n) {
     const auto* tw = todo[static_cast<size_t>(n)];
-    write_gap(m, tw->gap_start - kGapStart, tw->gap_start, kGap, row(jo, n).data(), row(ro, n).data());
+    write_gap(m, tw->gap_start - kGapStart, tw->gap_start, kGap, oj.data() + n * kWindow * Pj,
+              orr.data() + n * kWindow * 7);
   }
 }
 
 void load_captures(const std::string& raw_c3d_dir, const std::string& val_name, std::vector<Motion>* train,
-                   std::vector<Motion>* val) {
+                   std::vector<Motion>* val, const std::vector<std::string>& exclude) {
   if (!fs::is_directory(raw_c3d_dir)) throw std::runtime_error(raw_c3d_dir + ": no such folder");
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(raw_c3d_dir))
     if (e.path().extension() == ".c3d") files.push_back(e.path().string());
   std::sort(files.begin(), files.end());
   for (const std::string& f : files) {
+    const std::string stem = fs::path(f).stem().string();
+    if (stem != val_name && std::find(exclude.begin(), exclude.end(), stem) != exclude.end()) continue;
     std::cerr << "stage 2: solving " << f << "\n";
     motion::SolvedCapture cap = motion::solve_c3d(f);
-    (fs::path(f).stem() == val_name ? val : train)->push_back(std::move(cap.motion));
+    (stem == val_name ? val : train)->push_back(std::move(cap.motion));
   }
 }
 
-InpaintReport evaluate_inpaint(InpaintModels& models, const std::vector<Motion>& val) {
-  InpaintReport r;
-  double deg_i = 0, deg_l = 0, mm_i = 0, mm_l = 0;
-  int n = 0;
-  for (const Motion& m : val) {
-    for (int start = 0; start + kWindow <= m.frames(); start += kWindow / 2) {
-      const int gs = start + kGapStart;
-      if (gs < 1 || gs + kGap >= m.frames()) continue;
-      Motion lin = m;
-      motion::blend_linear(lin, gs, kGap);
-      Tensor ji = Tensor::empty({1, kWindow, joint_params(m)}), ri = Tensor::empty({1, kWindow, 7});
-      Tensor jl = Tensor::empty({1, kWindow, joint_params(m)}), rl = Tensor::empty({1, kWindow, 7});
-      fill_inputs(m, start, ji, ri, 0);
-      fill_linear(m, start, jl, rl, 0);
-      zero_gap(ji);
-      zero_gap(ri);
-      Tensor jo, ro;
-      run_models(models, ji, ri, jl, rl, &jo, &ro);
-      Motion inp = m;
-      write_gap(inp, start, gs, kGap, row(jo, 0).data(), row(ro, 0).data());
-      double d, p;
-      gap_errors(m, lin, gs, kGap, &d, &p);
-      deg_l += d, mm_l += p;
-      gap_errors(m, inp, gs, kGap, &d, &p);
-      deg_i += d, mm_i += p;
-      n++;
+Motion mirror_motion(const Motion& m) {
+  const motion::Skeleton& s = m.skeleton;
+  const int l = s.find("LeftThigh"), r = s.find("RightThigh");
+  if (l < 0 || r < 0) throw std::invalid_argument("mirror_motion: the skeleton has no LeftThigh/RightThigh");
+  // S_l reflects the skeleton's own lateral axis (the axis that separates the two hips at rest),
+  // S_w the world's y axis (horizontal; Z is up). Rotations map as R' = S_w R S_l for the root and
+  // R' = S_l R S_l for every other joint, positions as p' = S_w p: then FK of the result is the
+  // reflected dance, on the skeleton reflected by S_l — the same skeleton with its sides swapped.
+  int axis = 0;
+  (s.offsets[static_cast<size_t>(l)] - s.offsets[static_cast<size_t>(r)]).cwiseAbs().maxCoeff(&axis);
+  Eigen::Matrix3d Sl = Eigen::Matrix3d::Identity(), Sw = Eigen::Matrix3d::Identity();
+  Sl(axis, axis) = -1;
+  Sw(1, 1) = -1;
+  std::vector<int> partner(static_cast<size_t>(s.size()));
+  for (int j = 0; j < s.size(); ++j) {
+    std::string n = s.names[static_cast<size_t>(j)];
+    if (n.rfind("Left", 0) == 0) n = "Right" + n.substr(4);
+    else if (n.rfind("Right", 0) == 0) n = "Left" + n.substr(5);
+    const int p = s.find(n);
+    partner[static_cast<size_t>(j)] = p < 0 ? j : p;
+  }
+  Motion out = m;
+  for (int f = 0; f < m.frames(); ++f) {
+    out.root_pos[static_cast<size_t>(f)] = Sw * m.root_pos[static_cast<size_t>(f)];
+    for (int j = 0; j < s.size(); ++j) {
+      const Eigen::Matrix3d R = m.q(f, partner[static_cast<size_t>(j)]).toRotationMatrix();
+      out.q(f, j) = Quaterniond((j == 0 ? Sw : Sl) * R * Sl).normalized();
     }
   }
-  r.val_windows = n;
-  if (n) {
-    r.val_deg_inpaint = deg_i / n, r.val_deg_linear = deg_l / n;
-    r.val_root_mm_inpaint = mm_i / n, r.val_root_mm_linear = mm_l / n;
+  return out;
+}
+
+namespace {
+
+// A window of a motion to score: frames [start, start + T), its gap in the middle.
+struct ScoredWindow {
+  const Motion* motion;
+  int start;
+};
+
+// Mean gap errors of the nets and of the blend over windows of T = G + 128 frames: joint angle
+// (deg), root position (mm) and foot position (mm; LeftFoot/RightFoot/LeftToe/RightToe, the
+// joints that skate), per gap frame.
+void score_windows(InpaintModels& nets, const std::vector<ScoredWindow>& windows, int G, InpaintScores* nets_out,
+                   InpaintScores* linear_out) {
+  const int T = G + 2 * kGapStart, gs = kGapStart;
+  InpaintModels at = nets.joint->options.frames == T ? nets : nets_at_window(nets, T);
+  const index_t N = static_cast<index_t>(windows.size());
+  if (!N) return;
+  const index_t Pj = at.joint->options.params;
+  std::vector<float> bj(static_cast<size_t>(N * T * Pj)), br(static_cast<size_t>(N * T * 7));
+  for (index_t n = 0; n < N; ++n)
+    blended_window(*windows[static_cast<size_t>(n)].motion, windows[static_cast<size_t>(n)].start, T, gs, G,
+                   bj.data() + n * T * Pj, br.data() + n * T * 7);
+  std::vector<float> oj(bj.size()), orr(br.size());
+  run_inpaint_nets(at, N, gs, G, bj.data(), br.data(), oj.data(), orr.data());
+  double sums[2][3] = {{0, 0, 0}, {0, 0, 0}};
+  long frames = 0;
+  for (index_t n = 0; n < N; ++n) {
+    const ScoredWindow& w = windows[static_cast<size_t>(n)];
+    const Motion truth = w.motion->slice(w.start, T);
+    Motion lin = truth, inp = truth;
+    motion::blend_linear(lin, gs, G);
+    inp = lin;
+    write_gap(inp, 0, gs, G, oj.data() + n * T * Pj, orr.data() + n * T * 7);
+    std::vector<int> feet;
+    for (const char* f : {"LeftFoot", "RightFoot", "LeftToe", "RightToe"})
+      if (truth.skeleton.find(f) >= 0) feet.push_back(truth.skeleton.find(f));
+    for (int f = gs; f < gs + G; ++f) {
+      const auto pt = motion::forward_kinematics(truth, f);
+      const Motion* ms[2] = {&inp, &lin};
+      for (int k = 0; k < 2; ++k) {
+        const Motion& t = *ms[k];
+        double a = 0;
+        for (int j = 1; j < truth.joints(); ++j) a += motion::geodesic(truth.q(f, j), t.q(f, j));
+        sums[k][0] += a * (180.0 / M_PI) / (truth.joints() - 1);
+        sums[k][1] += (truth.root_pos[static_cast<size_t>(f)] - t.root_pos[static_cast<size_t>(f)]).norm();
+        const auto p = motion::forward_kinematics(t, f);
+        double e = 0;
+        for (int j : feet) e += (p[static_cast<size_t>(j)] - pt[static_cast<size_t>(j)]).norm();
+        sums[k][2] += feet.empty() ? 0 : e / static_cast<double>(feet.size());
+      }
+      frames++;
+    }
   }
+  InpaintScores* outs[2] = {nets_out, linear_out};
+  for (int k = 0; k < 2; ++k) {
+    outs[k]->joint_deg = sums[k][0] / frames;
+    outs[k]->root_mm = sums[k][1] / frames;
+    outs[k]->foot_mm = sums[k][2] / frames;
+  }
+  nets_out->windows = linear_out->windows = static_cast<int>(N);
+}
+
+std::vector<ScoredWindow> protocol_windows(const std::vector<Motion>& motions, int G) {
+  std::vector<ScoredWindow> out;
+  const int T = G + 2 * kGapStart;
+  for (const Motion& m : motions)
+    for (int start = 0; start + T <= m.frames(); start += 96)
+      if (start + kGapStart >= 1 && start + kGapStart + G < m.frames()) out.push_back({&m, start});
+  return out;
+}
+
+}  // namespace
+
+InpaintReport evaluate_inpaint(InpaintModels& models, const std::vector<Motion>& val, int gap) {
+  InpaintReport r;
+  score_windows(models, protocol_windows(val, gap), gap, &r.val_inpaint, &r.val_linear);
+  r.val_windows = r.val_inpaint.windows;
   return r;
 }
 
-InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& train, const std::vector<Motion>& val,
+namespace {
+
+// The training losses of one batch (see InpaintTrainOptions for what each term is).
+struct BatchLosses {
+  Tensor joint, root, path, foot, total;
+};
+
+// [G + 1, G], transposed: the map from root displacements at window frames gs .. gs + G (cm per
+// frame; the last is the frame after the gap) to gap positions (cm, relative to the frame before
+// the gap) that write_gap applies: integrate, then spread the miss at the frame after the gap.
+Tensor path_matrix(int G) {
+  Tensor a = Tensor::zeros({G + 1, G});  // [k, i]
+  for (int i = 0; i < G; ++i)
+    for (int k = 0; k <= G; ++k)
+      a.data()[k * G + i] = static_cast<real>((k <= i ? 1.0 : 0.0) - double(i + 1) / (G + 1));
+  return a;
+}
+
+// Mean Euclidean norm over the last dim of a − b.
+Tensor mean_distance(const Tensor& a, const Tensor& b) {
+  return mean(sqrt(add_scalar(sum(square(sub(a, b)), a.dim() - 1), real(1e-6))));
+}
+
+// The training captures' mean skeleton (the foot loss's FK runs on it).
+motion::Skeleton mean_skeleton(const std::vector<const Motion*>& motions) {
+  motion::Skeleton s = motions[0]->skeleton;
+  for (size_t j = 0; j < s.offsets.size(); ++j) {
+    Vector3d sum = Vector3d::Zero();
+    for (const Motion* m : motions) sum += m->skeleton.offsets[j];
+    s.offsets[j] = sum / static_cast<double>(motions.size());
+  }
+  return s;
+}
+
+}  // namespace
+
+Tensor gap_root_path(const Tensor& root, int gap_start, int gap) {
+  const index_t B = root.size(0);
+  Tensor d = transpose(slice(slice(root, 1, gap_start, gap_start + gap + 1), 2, 0, 3), 1, 2);  // [B, 3, G + 1]
+  Tensor p = matmul(reshape(d, Shape{B * 3, gap + 1}), path_matrix(gap));                   // [B·3, G]
+  return transpose(reshape(p, Shape{B, 3, gap}), 1, 2);                                      // [B, G, 3]
+}
+
+Tensor gap_feet(const Tensor& joint, const Tensor& root, const motion::Skeleton& s, int gap_start, int gap) {
+  const index_t B = joint.size(0), J = s.size(), G = gap;
+  Tensor offsets = Tensor::empty({J, 3});
+  for (index_t j = 0; j < J; ++j)
+    for (int k = 0; k < 3; ++k) offsets.data()[j * 3 + k] = static_cast<real>(s.offsets[static_cast<size_t>(j)][k] / kCmPerUnit);
+  Tensor rot = concat({reshape(slice(slice(root, 1, gap_start, gap_start + G), 2, 3, 7), Shape{B, G, 1, 4}),
+                       reshape(slice(joint, 1, gap_start, gap_start + G), Shape{B, G, J - 1, 4})}, 2);  // [B, G, J, 4]
+  Tensor pos = forward_kinematics(rot, gap_root_path(root, gap_start, gap), offsets, s.parents);  // [B, G, J, 3]
+  std::vector<Tensor> feet;
+  for (const char* f : {"LeftFoot", "RightFoot", "LeftToe", "RightToe"}) {
+    const int j = s.find(f);
+    if (j < 0) throw std::invalid_argument(std::string("gap_feet: the skeleton has no ") + f);
+    feet.push_back(slice(pos, 2, j, j + 1));
+  }
+  return concat(feet, 2);  // [B, G, 4, 3]
+}
+
+namespace {
+
+BatchLosses batch_losses(const Tensor& pj, const Tensor& jt, const Tensor& pr, const Tensor& rt,
+                         const motion::Skeleton& skel, const InpaintTrainOptions& opt) {
+  const index_t B = pj.size(0), T = pj.size(1), Pj = pj.size(2);
+  const int gs = kGapStart, G = opt.gap;
+  const bool gap_only = opt.loss_region == "gap";
+  auto region = [&](const Tensor& x) { return gap_only ? slice(x, 1, gs, gs + G) : x; };
+  const index_t Tr = gap_only ? G : T;
+  BatchLosses l;
+  l.joint = geodesic_loss(reshape(region(pj), Shape{B, Tr, Pj / 4, 4}), reshape(region(jt), Shape{B, Tr, Pj / 4, 4}),
+                          Reduction::Mean);
+  l.root = l1_loss(region(pr), region(rt));
+  l.total = add(l.joint, l.root);
+  if (opt.path_weight > 0) {
+    l.path = mean_distance(gap_root_path(pr, gs, G), gap_root_path(rt, gs, G));
+    l.total = add(l.total, mul_scalar(l.path, static_cast<real>(opt.path_weight)));
+  }
+  if (opt.foot_weight > 0) {
+    l.foot = mean_distance(gap_feet(pj, pr, skel, gs, G), gap_feet(jt, rt, skel, gs, G));
+    l.total = add(l.total, mul_scalar(l.foot, static_cast<real>(opt.foot_weight)));
+  }
+  return l;
+}
+
+// ReduceLROnPlateau on the training loss averaged over each evaluation interval: after `patience`
+// intervals without a 1 % improvement on the best, the rate halves (PyTorch's rel threshold mode).
+struct Plateau {
+  double best = 0;
+  long bad = 0;
+  bool has_best = false;
+};
+
+void log_line(std::ostream& log, int step, double lr, double train_loss, const InpaintScores& tn, const InpaintScores& tl,
+              const InpaintScores& vn, const InpaintScores& vl) {
+  auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
+  log << "{\"step\": " << step << ", \"lr\": " << lr << ", \"train_loss\": " << train_loss
+      << ", \"train_joint_ratio\": " << ratio(tn.joint_deg, tl.joint_deg)
+      << ", \"train_root_ratio\": " << ratio(tn.root_mm, tl.root_mm)
+      << ", \"train_foot_ratio\": " << ratio(tn.foot_mm, tl.foot_mm);
+  if (vl.windows)
+    log << ", \"val_joint_ratio\": " << ratio(vn.joint_deg, vl.joint_deg)
+        << ", \"val_root_ratio\": " << ratio(vn.root_mm, vl.root_mm)
+        << ", \"val_foot_ratio\": " << ratio(vn.foot_mm, vl.foot_mm) << ", \"val_joint_deg\": " << vn.joint_deg
+        << ", \"val_root_mm\": " << vn.root_mm << ", \"val_foot_mm\": " << vn.foot_mm;
+  log << "}\n" << std::flush;
+}
+
+}  // namespace
+
+void InpaintTrainOptions::validate() const {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("train-inpaint: " + what);
+  };
+  need(gap >= 2 && (gap + 2 * kGapStart) % 16 == 0, "the gap must be at least 2 frames and gap + 128 a multiple of 16");
+  need(gap_input == "zeroed" || gap_input == "blend", "gap input must be zeroed or blend");
+  need(loss_region == "window" || loss_region == "gap", "loss region must be window or gap");
+  need(schedule == "constant" || schedule == "plateau", "schedule must be constant or plateau");
+  need(init == "default" || init == "he", "init must be default or he");
+  need(path_weight >= 0 && foot_weight >= 0 && std::isfinite(path_weight) && std::isfinite(foot_weight),
+       "loss weights must be finite and >= 0");
+  need(schedule != "plateau" || eval_every > 0, "the plateau schedule needs an evaluation interval");
+}
+
+InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& train_in, const std::vector<Motion>& val,
                             const InpaintTrainOptions& opt) {
+  opt.validate();
+  const int G = opt.gap, T = G + 2 * kGapStart;
+  std::vector<Motion> mirrored;
+  if (opt.mirror)
+    for (const Motion& m : train_in) mirrored.push_back(mirror_motion(m));
   std::vector<const Motion*> usable;
   long total_frames = 0;
-  for (const Motion& m : train)
-    if (m.frames() >= kWindow) usable.push_back(&m), total_frames += m.frames() - kWindow + 1;
-  if (usable.empty()) throw std::runtime_error("train-inpaint: no training motion is 192 frames long");
+  for (const std::vector<Motion>* set : {&train_in, static_cast<const std::vector<Motion>*>(&mirrored)})
+    for (const Motion& m : *set)
+      if (m.frames() >= T) usable.push_back(&m), total_frames += m.frames() - T + 1;
+  if (usable.empty()) throw std::runtime_error("train-inpaint: no training motion is " + std::to_string(T) + " frames long");
   const int Pj = joint_params(*usable[0]);
   Generator gen(opt.seed);
   if (!models.loaded()) {
-    models.joint = make_net(Pj, opt.plan, gen);
-    models.root = make_net(7, opt.plan, gen);
+    models.joint = make_net(Pj, opt, T, gen);
+    models.root = make_net(7, opt, T, gen);
+    models.gap_input = opt.gap_input;
   }
   models.joint->train();
   models.root->train();
@@ -277,6 +513,20 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     data_hash = fnv1a64(m->root_pos.data(), m->root_pos.size() * sizeof(Eigen::Vector3d), data_hash);
     data_hash = fnv1a64(m->rot.data(), m->rot.size() * sizeof(Eigen::Quaterniond), data_hash);
   }
+  // Fixed training windows for the curves, drawn once from their own stream (the sampler's is untouched).
+  std::vector<ScoredWindow> train_probe;
+  {
+    Generator probe(opt.seed ^ 0x9e3779b97f4a7c15ULL);
+    for (int i = 0; i < 48; ++i) {
+      const Motion* m = usable[std::min(usable.size() - 1, static_cast<size_t>(probe.uniform() * usable.size()))];
+      const int start = static_cast<int>(probe.uniform() * (m->frames() - T + 1));
+      train_probe.push_back({m, std::min(start, m->frames() - T)});
+    }
+  }
+  const std::vector<ScoredWindow> val_windows = protocol_windows(val, G);
+  Plateau plateau;
+  double interval_loss = 0;
+  long interval_steps = 0, log_bytes = 0;
   if (ck.resume) {
     nn::CheckpointInfo info = nn::load_checkpoint(ck.path, pair, &adam);
     if (info.extra["data"] != hex64(data_hash))
@@ -285,54 +535,102 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     rep.steps = static_cast<int>(info.step);
     rep.final_joint_loss = extra_double(info, "joint_loss", ck.path);
     rep.final_root_loss = extra_double(info, "root_loss", ck.path);
+    interval_loss = extra_double(info, "interval_loss", ck.path);
+    interval_steps = extra_long(info, "interval_steps", ck.path);
+    plateau.best = extra_double(info, "plateau_best", ck.path);
+    plateau.bad = extra_long(info, "plateau_bad", ck.path);
+    plateau.has_best = extra_long(info, "plateau_has_best", ck.path) != 0;
+    log_bytes = extra_long(info, "log_bytes", ck.path);
     if (rep.steps > opt.steps)
       throw std::runtime_error(ck.path + ": checkpoint is at step " + std::to_string(rep.steps) + " of a " +
                                std::to_string(opt.steps) + "-step run");
   }
+  // The log continues where the checkpoint left it (lines written after it are written again).
+  std::ofstream log;
+  if (!opt.log_path.empty()) {
+    if (ck.resume) {
+      std::error_code ec;
+      if (fs::file_size(opt.log_path, ec) < static_cast<std::uintmax_t>(log_bytes) || ec)
+        throw std::runtime_error(opt.log_path + ": the training log is shorter than its checkpoint says (" +
+                                 std::to_string(log_bytes) + " bytes)");
+      fs::resize_file(opt.log_path, static_cast<std::uintmax_t>(log_bytes));
+      log.open(opt.log_path, std::ios::app);
+    } else {
+      log.open(opt.log_path);
+    }
+    if (!log) throw std::runtime_error(opt.log_path + ": cannot write the training log");
+  }
   const std::string config = "{\"joint\": " + models.joint->options.to_json() +
                              ", \"root\": " + models.root->options.to_json() + "}";
+  const motion::Skeleton skel = mean_skeleton(usable);
   Progress progress("train inpaint", opt.steps, rep.steps);
   if (ck.resume) progress.note("resuming " + ck.path + " at step " + std::to_string(rep.steps));
   const index_t B = opt.batch;
-  Tensor jt = Tensor::empty({B, kWindow, Pj}), rt = Tensor::empty({B, kWindow, 7});
-  Tensor ji = Tensor::empty({B, kWindow, Pj}), ri = Tensor::empty({B, kWindow, 7});
-  Tensor jl = Tensor::empty({B, kWindow, Pj}), rl = Tensor::empty({B, kWindow, 7});
+  Tensor jt = Tensor::empty({B, T, Pj}), rt = Tensor::empty({B, T, 7});
+  std::vector<float> jl(static_cast<size_t>(B * T * Pj)), rl(static_cast<size_t>(B * T * 7));
+  const bool zero = models.gap_input == "zeroed";
+  const std::uint64_t first_offset = gen.offset();
   for (int step = rep.steps; step < opt.steps; ++step) {
+    if (opt.overfit_one_batch) gen.set_state(opt.seed, first_offset);  // the same windows every step
     for (index_t b = 0; b < B; ++b) {
       // A window start uniform over all valid starts of all motions.
       long k = static_cast<long>(gen.uniform() * static_cast<double>(total_frames));
       size_t mi = 0;
-      while (k >= usable[mi]->frames() - kWindow + 1) k -= usable[mi]->frames() - kWindow + 1, mi++;
-      fill_inputs(*usable[mi], static_cast<int>(k), jt, rt, b);
-      fill_linear(*usable[mi], static_cast<int>(k), jl, rl, b);
+      while (k >= usable[mi]->frames() - T + 1) k -= usable[mi]->frames() - T + 1, mi++;
+      motion_window(*usable[mi], static_cast<int>(k), T, jt.data() + b * T * Pj, rt.data() + b * T * 7);
+      blended_window(*usable[mi], static_cast<int>(k), T, kGapStart, G, jl.data() + b * T * Pj, rl.data() + b * T * 7);
     }
-    ji.copy_from(jt);
-    ri.copy_from(rt);
-    zero_gap(ji);
-    zero_gap(ri);
+    Tensor jb = net_input(jl.data(), B, T, Pj, kGapStart, G, false), rb = net_input(rl.data(), B, T, 7, kGapStart, G, false);
     adam.zero_grad();
-    Tensor pj = add(models.joint->forward(ji), jl);
-    Tensor lj = geodesic_loss(reshape(pj, Shape{B, kWindow, Pj / 4, 4}), reshape(jt, Shape{B, kWindow, Pj / 4, 4}),
-                              Reduction::Mean);
-    lj.backward();
-    Tensor pr = add(models.root->forward(ri), rl);
-    Tensor lr = l1_loss(pr, rt);
-    lr.backward();
+    Tensor pj = add(models.joint->forward(net_input(jl.data(), B, T, Pj, kGapStart, G, zero)), jb);
+    Tensor pr = add(models.root->forward(net_input(rl.data(), B, T, 7, kGapStart, G, zero)), rb);
+    BatchLosses l = batch_losses(pj, jt, pr, rt, skel, opt);
+    l.total.backward();
     adam.step();
-    rep.final_joint_loss = lj.item();
-    rep.final_root_loss = lr.item();
+    rep.final_joint_loss = l.joint.item();
+    rep.final_root_loss = l.root.item();
+    interval_loss += l.total.item();
+    interval_steps++;
     rep.steps++;
-    progress.tick("joint (geodesic) + root", lj.item());  // the loss shown is the joint net's
+    progress.tick("loss", l.total.item());
+    if (opt.eval_every > 0 && rep.steps % opt.eval_every == 0) {
+      const double mean_loss = interval_loss / static_cast<double>(interval_steps);
+      interval_loss = 0, interval_steps = 0;
+      if (log.is_open()) {
+        InpaintScores tn, tl, vn, vl;
+        score_windows(models, train_probe, G, &tn, &tl);
+        if (!val_windows.empty()) score_windows(models, val_windows, G, &vn, &vl);
+        models.joint->train();
+        models.root->train();
+        log_line(log, rep.steps, adam.options.lr, mean_loss, tn, tl, vn, vl);
+        log_bytes = static_cast<long>(log.tellp());
+      }
+      if (opt.schedule == "plateau") {
+        if (!plateau.has_best || mean_loss < plateau.best * (1 - 0.01)) {
+          plateau.best = mean_loss, plateau.bad = 0, plateau.has_best = true;
+        } else if (++plateau.bad > opt.patience) {
+          adam.options.lr *= 0.5;
+          plateau.bad = 0;
+          progress.note("learning rate now " + std::to_string(adam.options.lr));
+        }
+      }
+    }
     if (ck.due(rep.steps) && rep.steps < opt.steps) {
       nn::CheckpointInfo info{pair.type(), config, rep.steps, gen.seed(), gen.offset(), ck.extra, {}};
       info.extra["data"] = hex64(data_hash);
       info.extra["joint_loss"] = exact_text(rep.final_joint_loss);
       info.extra["root_loss"] = exact_text(rep.final_root_loss);
+      info.extra["interval_loss"] = exact_text(interval_loss);
+      info.extra["interval_steps"] = std::to_string(interval_steps);
+      info.extra["plateau_best"] = exact_text(plateau.best);
+      info.extra["plateau_bad"] = std::to_string(plateau.bad);
+      info.extra["plateau_has_best"] = plateau.has_best ? "1" : "0";
+      info.extra["log_bytes"] = std::to_string(log_bytes);
       nn::save_checkpoint(ck.path, pair, &adam, info);
     }
   }
   progress.done();
-  InpaintReport ev = evaluate_inpaint(models, val);
+  InpaintReport ev = evaluate_inpaint(models, val, G);
   ev.steps = rep.steps;
   ev.train_windows = rep.train_windows;
   ev.final_joint_loss = rep.final_joint_loss;

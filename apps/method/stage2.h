@@ -25,25 +25,51 @@ constexpr int kWindow = 192, kGapStart = 64, kGap = 64;
 
 struct InpaintModels {
   std::shared_ptr<nn::InpaintNet> joint, root;
+  // What the nets see in the gap: "zeroed" (the paper's input) or "blend" (the linear blend they
+  // correct). Either way they output a residual that is added to the blend.
+  std::string gap_input = "zeroed";
   bool loaded() const { return joint && root; }
 };
 
 // Fills [T, P_j] and [T, 7] (row-major) from frames [start, start + T) of m (clamped at the ends).
 void motion_window(const motion::Motion& m, int start, float* joint, float* root);
 // The same for a window of `frames` frames ([frames, P_j] and [frames, 7]): the nets are
-// convolutional in time, so stage-2 evaluation runs them at other gap lengths.
+// convolutional in time, so they run at other gap lengths too.
 void motion_window(const motion::Motion& m, int start, int frames, float* joint, float* root);
 // Writes the gap frames [gap_start, gap_start + gap_len) of m from network outputs for the window at `start`.
 void write_gap(motion::Motion& m, int start, int gap_start, int gap_len, const float* joint, const float* root);
+
+// Runs both nets on N windows of T = nets' frames whose gap [gap_start, gap_start + gap) holds the
+// linear blend: base_j [N, T, P_j], base_r [N, T, 7] -> out_j, out_r (base + the nets' residual),
+// in batches of 8. Deterministic.
+void run_inpaint_nets(InpaintModels& nets, index_t N, int gap_start, int gap, const float* base_j, const float* base_r,
+                      float* out_j, float* out_r);
+// The nets, copied to run on windows of `frames` frames (the copies share no storage with the originals).
+InpaintModels nets_at_window(const InpaintModels& nets, int frames);
 
 // Replaces every transition's linear blend by the networks' inpainting (windows at the dance's
 // ends are clamped). Deterministic.
 void inpaint_transitions(motion::StitchedDance& dance, InpaintModels& models);
 
 // Solves every .c3d capture in `raw_c3d_dir`, in name order (results must not depend on the file
-// system's order), into `train`, except the one whose stem is `val_name`, which goes to `val`.
+// system's order), into `train`, except the one whose stem is `val_name`, which goes to `val`, and
+// those named in `exclude`, which are not read.
 void load_captures(const std::string& raw_c3d_dir, const std::string& val_name, std::vector<motion::Motion>* train,
-                   std::vector<motion::Motion>* val);
+                   std::vector<motion::Motion>* val, const std::vector<std::string>& exclude = {});
+
+// The dance reflected left-right: positions reflected across the world's x–z plane, each Left*
+// joint given its Right* partner's rotation (reflected) and vice versa. FK of the result is the
+// mirror image of FK of m (on m's skeleton with its sides swapped). Training augmentation.
+motion::Motion mirror_motion(const motion::Motion& m);
+
+// Differentiable views of the nets' outputs that the training losses compare (Dims: B batch,
+// T window, G gap, gap at window frames [gap_start, gap_start + G)):
+//   gap_root_path: root features [B, T, 7] -> [B, G, 3] the gap's root positions (cm, window
+//     frame, relative to the frame before the gap), exactly as write_gap integrates them;
+//   gap_feet: joint [B, T, P_j] and root [B, T, 7] -> [B, G, 4, 3] the positions (cm, same frame)
+//     of LeftFoot, RightFoot, LeftToe and RightToe by forward kinematics on skeleton s.
+Tensor gap_root_path(const Tensor& root, int gap_start, int gap);
+Tensor gap_feet(const Tensor& joint, const Tensor& root, const motion::Skeleton& s, int gap_start, int gap);
 
 struct InpaintTrainOptions {
   int steps = 300;
@@ -51,25 +77,48 @@ struct InpaintTrainOptions {
   double lr = 1e-3;  // Adam
   std::uint64_t seed = 0;
   std::string plan = "flat32";
+  int gap = kGap;  // frames; windows are gap + 128 frames with the gap in the middle
+  // What the nets see in the gap (InpaintModels::gap_input) and where the losses apply: "window"
+  // (every frame, as the paper) or "gap" (the gap frames only; the context is the blend's anyway).
+  std::string gap_input = "zeroed", loss_region = "window";
+  // Weights: "default" (PyTorch's module defaults) or "he" (kaiming_uniform_ for ReLU, zero biases).
+  std::string init = "default";
+  bool zero_init = false;  // the last frame-decoder layer starts at zero: the pair starts at the blend
+  bool mirror = false;     // add every training capture's mirror image (mirror_motion)
+  bool overfit_one_batch = false;  // the diagnostic: train on the first batch only
+  // Extra loss terms, in cm: the gap's root path as write_gap integrates it (mean distance per
+  // frame), and the feet's positions through forward kinematics of both nets' outputs on the
+  // training captures' mean skeleton (LeftFoot, RightFoot, LeftToe, RightToe). 0 = off.
+  double path_weight = 0, foot_weight = 0;
+  // "constant" or "plateau": ReduceLROnPlateau (halve after `patience` evaluation intervals without
+  // a 1 % better mean training loss). eval_every: steps between evaluations (0 = none); with a
+  // log_path each writes one JSON line: train/val joint, root and foot errors as ratios to the blend.
+  std::string schedule = "constant";
+  int patience = 4, eval_every = 0;
+  std::string log_path;
   // Full checkpoints of the pair (both nets, Adam's state, the window sampler's offset, the step)
   // every checkpoint.every steps, as one file; with checkpoint.resume the run continues from one.
   CheckpointPlan checkpoint;
+  void validate() const;  // throws std::invalid_argument naming the bad option
+};
+
+// Mean errors per gap frame over a set of windows.
+struct InpaintScores {
+  int windows = 0;
+  double joint_deg = 0, root_mm = 0, foot_mm = 0;
 };
 
 struct InpaintReport {
   int steps = 0, train_windows = 0, val_windows = 0;
   double final_joint_loss = 0, final_root_loss = 0;
-  // Mean geodesic error (degrees per joint and gap frame) on held-out windows.
-  double val_deg_inpaint = 0, val_deg_linear = 0;
-  // Mean root position error (mm per gap frame) on held-out windows.
-  double val_root_mm_inpaint = 0, val_root_mm_linear = 0;
+  // Held-out windows (every 96 frames): the nets and linear blending.
+  InpaintScores val_inpaint, val_linear;
 };
 
-// Trains both sub-models on random windows of `train` motions; evaluates on every 192-frame window
-// (hop 96) of `val` motions against linear blending. Progress on stderr.
+// Trains both sub-models on random windows of `train` motions; evaluates on every window (hop 96)
+// of `val` motions against linear blending. Progress on stderr.
 InpaintReport train_inpaint(InpaintModels& models, const std::vector<motion::Motion>& train,
                             const std::vector<motion::Motion>& val, const InpaintTrainOptions& opt);
-InpaintReport evaluate_inpaint(InpaintModels& models, const std::vector<motion::Motion>& val);
-
+InpaintReport evaluate_inpaint(InpaintModels& models, const std::vector<motion::Motion>& val, int gap = kGap);
 
 }  // namespace choreo::method

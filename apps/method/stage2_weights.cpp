@@ -17,6 +17,7 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   meta_j["options"] = models.joint->options.to_json();
   meta_r["part"] = "root";
   meta_r["options"] = models.root->options.to_json();
+  meta_j["gap_input"] = meta_r["gap_input"] = models.gap_input;
   meta_j[kParamsChecksumKey] = meta_r["joint_" + std::string(kParamsChecksumKey)] = params_checksum(*models.joint);
   meta_r[kParamsChecksumKey] = meta_j["root_" + std::string(kParamsChecksumKey)] = params_checksum(*models.root);
   // Each file names its partner's checksum: a run killed between the two writes, or files from
@@ -50,7 +51,16 @@ InpaintModels load_inpaint_models(const std::string& prefix) {
     require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
     SafetensorsFile f = load_safetensors(path);
     auto net = inpaint_net_from(f);
-    if (std::string(part) == "joint") joint_meta = f.metadata;
+    if (std::string(part) == "joint") {
+      joint_meta = f.metadata;
+      // Files written before the nets could see the blend hold no key: they saw a zeroed gap.
+      auto gi = f.metadata.find("gap_input");
+      if (gi != f.metadata.end()) {
+        if (gi->second != "zeroed" && gi->second != "blend")
+          throw std::runtime_error(path + ": bad 'gap_input' metadata '" + gi->second + "' (zeroed or blend)");
+        models.gap_input = gi->second;
+      }
+    }
     (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);
   }
   // The pair must come from one save (files written before pairs were recorded are accepted).

@@ -86,15 +86,20 @@ TEST_CASE("train-inpaint: the pair killed with SIGKILL and resumed ends with the
   fs::create_directories(dir + "/data/raw_c3d");
   for (const char* c : {"5", "19"})  // both train
     fs::create_symlink(shared_path(std::string("choreonet/raw_c3d/") + c + ".c3d"), dir + "/data/raw_c3d/" + c + ".c3d");
-  const std::string base = choreo_binary() + " train-inpaint --data " + dir + "/data --val none --steps 6 --batch 2 --checkpoint-every 2";
+  // Every recipe option that carries state from step to step: the plateau schedule (patience 0, so
+  // the rate may halve at any evaluation), the curve log, mirroring and both extra losses.
+  const std::string base = choreo_binary() + " train-inpaint --data " + dir + "/data --val none --steps 6 --batch 2" +
+                           " --checkpoint-every 2 --init he --zero-init --loss-region gap --path-weight 1 --foot-weight 1" +
+                           " --mirror --schedule plateau --patience 0 --eval-every 1";
   std::string out;
-  REQUIRE(run_command(base + " --threads 1 -o " + dir + "/whole", &out) == 0);
+  REQUIRE(run_command(base + " --threads 1 -o " + dir + "/whole --log " + dir + "/whole.log", &out) == 0);
   INFO(out);
   for (const char* threads : {"1", "2"}) {
     {
       INFO("killed and resumed at " << threads << " thread(s)");
       const std::string prefix = dir + "/killed" + threads, ckpt = prefix + ".ckpt";
-      REQUIRE(kill_after_checkpoint(base + " --threads " + threads + " -o " + prefix, ckpt, dir + "/killed.out"));
+      REQUIRE(kill_after_checkpoint(base + " --threads " + threads + " -o " + prefix + " --log " + prefix + ".log", ckpt,
+                                    dir + "/killed.out"));
       REQUIRE_FALSE(exists(prefix + "_joint.safetensors"));
       std::string log;
       const int rc = run_command(choreo_binary() + " train-inpaint --resume " + ckpt + " --threads " + threads, &log);
@@ -102,6 +107,7 @@ TEST_CASE("train-inpaint: the pair killed with SIGKILL and resumed ends with the
       REQUIRE(rc == 0);
       CHECK(bytes(prefix + "_joint.safetensors") == bytes(dir + "/whole_joint.safetensors"));
       CHECK(bytes(prefix + "_root.safetensors") == bytes(dir + "/whole_root.safetensors"));
+      CHECK(bytes(prefix + ".log") == bytes(dir + "/whole.log"));
       CHECK_FALSE(exists(ckpt));
     }
   }

@@ -117,3 +117,106 @@ TEST_CASE("stage-2 weights: options describing a net the file does not hold are 
   f.metadata["options"] = big.to_json();
   CHECK_THROWS_WITH(inpaint_net_from(f), Catch::StartsWith(path + ": bad 'options' metadata") && Catch::Contains("frames"));
 }
+
+TEST_CASE("mirror_motion: FK of the mirror is the reflected dance with its sides swapped, and twice is the dance", "[method]") {
+  const motion::Motion m = test::procedural_dance(120);  // its skeleton is symmetric about y
+  const motion::Motion r = mirror_motion(m);
+  const motion::Skeleton& s = m.skeleton;
+  auto partner = [&](int j) {
+    std::string n = s.names[static_cast<size_t>(j)];
+    if (n.rfind("Left", 0) == 0) return s.find("Right" + n.substr(4));
+    if (n.rfind("Right", 0) == 0) return s.find("Left" + n.substr(5));
+    return j;
+  };
+  double worst = 0;
+  for (int f : {0, 37, 119}) {
+    const auto p = motion::forward_kinematics(m, f), q = motion::forward_kinematics(r, f);
+    for (int j = 0; j < s.size(); ++j) {
+      Eigen::Vector3d want = p[static_cast<size_t>(partner(j))];
+      want.y() = -want.y();
+      worst = std::max(worst, (q[static_cast<size_t>(j)] - want).norm());
+    }
+  }
+  CHECK(worst < 1e-6);
+  CHECK(partner(s.find("LeftToe")) == s.find("RightToe"));
+  const motion::Motion back = mirror_motion(r);
+  double worst_deg = 0;
+  for (int f = 0; f < m.frames(); ++f)
+    for (int j = 0; j < s.size(); ++j) worst_deg = std::max(worst_deg, motion::geodesic(m.q(f, j), back.q(f, j)) * 180 / M_PI);
+  CHECK(worst_deg < 1e-6);
+}
+
+TEST_CASE("gap_root_path and gap_feet: the losses see the gap exactly as write_gap writes it", "[method]") {
+  const motion::Motion m = test::procedural_dance(400);
+  const int Pj = 4 * (m.joints() - 1), start = 100, gs = kGapStart, G = kGap;
+  Tensor joint = Tensor::empty({2, kWindow, Pj}), root = Tensor::empty({2, kWindow, 7});
+  motion_window(m, start, joint.data(), root.data());
+  motion_window(m, start, joint.data() + kWindow * Pj, root.data() + kWindow * 7);
+  // Window 1: the root's displacements and the legs disturbed (a prediction that is wrong).
+  Generator gen(3);
+  for (int t = gs; t <= gs + G; ++t)
+    for (int k = 0; k < 3; ++k) root.data()[kWindow * 7 + t * 7 + k] += static_cast<real>(gen.uniform() - 0.5);
+  for (int t = gs; t < gs + G; ++t) joint.data()[kWindow * Pj + t * Pj + 4 * (m.skeleton.find("LeftThigh") - 1) + 1] += 0.2f;
+  motion::Motion a = m, b = m;
+  write_gap(a, start, start + gs, G, joint.data(), root.data());
+  write_gap(b, start, start + gs, G, joint.data() + kWindow * Pj, root.data() + kWindow * 7);
+  const Tensor path = gap_root_path(root, gs, G), feet = gap_feet(joint, root, m.skeleton, gs, G);
+  REQUIRE(path.shape() == Shape{2, G, 3});
+  REQUIRE(feet.shape() == Shape{2, G, 4, 3});
+  const int foot_ids[4] = {m.skeleton.find("LeftFoot"), m.skeleton.find("RightFoot"), m.skeleton.find("LeftToe"),
+                           m.skeleton.find("RightToe")};
+  double worst_path = 0, worst_feet = 0, moved = 0;
+  for (int i = 0; i < G; ++i) {
+    // Distances between the two windows are independent of the window frame's turn and origin.
+    Eigen::Vector3d dp;
+    for (int k = 0; k < 3; ++k) dp[k] = 10.0 * (path.data()[(G + i) * 3 + k] - path.data()[i * 3 + k]);
+    const double want = (b.root_pos[static_cast<size_t>(start + gs + i)] - a.root_pos[static_cast<size_t>(start + gs + i)]).norm();
+    worst_path = std::max(worst_path, std::abs(dp.norm() - want));
+    const auto pa = motion::forward_kinematics(a, start + gs + i), pb = motion::forward_kinematics(b, start + gs + i);
+    for (int f = 0; f < 4; ++f) {
+      Eigen::Vector3d df;
+      for (int k = 0; k < 3; ++k)
+        df[k] = 10.0 * (feet.data()[((G + i) * 4 + f) * 3 + k] - feet.data()[(i * 4 + f) * 3 + k]);
+      const double w = (pb[static_cast<size_t>(foot_ids[f])] - pa[static_cast<size_t>(foot_ids[f])]).norm();
+      worst_feet = std::max(worst_feet, std::abs(df.norm() - w));
+      moved = std::max(moved, w);
+    }
+  }
+  CHECK(moved > 50);          // the disturbance shows (mm)
+  CHECK(worst_path < 0.05);   // mm: float storage of cm-per-frame displacements
+  CHECK(worst_feet < 0.2);
+}
+
+TEST_CASE("train-inpaint options: each recipe choice is checked, the nets start at the blend with --zero-init", "[method]") {
+  InpaintTrainOptions o;
+  CHECK_NOTHROW(o.validate());
+  auto bad = [](auto change, const char* words) {
+    InpaintTrainOptions b;
+    change(b);
+    CHECK_THROWS_WITH(b.validate(), Catch::Contains(words));
+  };
+  bad([](InpaintTrainOptions& b) { b.gap_input = "noise"; }, "gap input");
+  bad([](InpaintTrainOptions& b) { b.loss_region = "feet"; }, "loss region");
+  bad([](InpaintTrainOptions& b) { b.gap = 30; }, "multiple of 16");
+  bad([](InpaintTrainOptions& b) { b.foot_weight = -1; }, "loss weights");
+  bad([](InpaintTrainOptions& b) { b.schedule = "plateau"; }, "evaluation interval");
+  bad([](InpaintTrainOptions& b) { b.init = "xavier"; }, "init");
+
+  // Zero steps of a zero-initialised pair: exactly the blend, on either input.
+  std::vector<motion::Motion> train{test::procedural_dance(300)}, val{test::procedural_dance(400)};
+  for (const char* input : {"zeroed", "blend"}) {
+    InpaintTrainOptions z;
+    z.steps = 0;
+    z.batch = 1;
+    z.init = "he";
+    z.zero_init = true;
+    z.gap_input = input;
+    InpaintModels nets;
+    const InpaintReport r = train_inpaint(nets, train, val, z);
+    CHECK(nets.gap_input == input);
+    REQUIRE(r.val_windows > 0);
+    CHECK(r.val_inpaint.joint_deg == Approx(r.val_linear.joint_deg).epsilon(1e-4));
+    CHECK(r.val_inpaint.root_mm == Approx(r.val_linear.root_mm).epsilon(1e-4).margin(0.01));
+    CHECK(r.val_inpaint.foot_mm == Approx(r.val_linear.foot_mm).epsilon(1e-4).margin(0.01));
+  }
+}
