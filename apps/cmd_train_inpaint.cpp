@@ -33,6 +33,8 @@ int run_train_inpaint(const std::vector<std::string>& given) {
       .option("--init", "I", "weights: default (PyTorch's) or he (kaiming_uniform_ for ReLU, zero biases)", "default")
       .flag("--zero-init", "start the last frame-decoder layer at zero (the pair starts at the blend)")
       .flag("--mirror", "add each training capture's left-right mirror image")
+      .option("--ablation", "A", "the paper's Table 3: none, no-frame-codec (U-Net on the parameters) or one-net "
+              "(one net for joints and root; its figures are printed, no weights written)", "none")
       .flag("--overfit-one-batch", "the diagnostic: every step trains on the first batch")
       .option("--path-weight", "X", "weight of the root-path loss (cm, as the gap is written back)", "0")
       .option("--foot-weight", "X", "weight of the foot-position loss through forward kinematics (cm)", "0")
@@ -57,6 +59,11 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   opt.init = args.get("--init");
   opt.mirror = args.has("--mirror");
   opt.overfit_one_batch = args.has("--overfit-one-batch");
+  const std::string ablation = args.get("--ablation");
+  if (ablation != "none" && ablation != "no-frame-codec" && ablation != "one-net")
+    throw cli::UsageError("--ablation must be none, no-frame-codec or one-net");
+  opt.frame_codec = ablation != "no-frame-codec";
+  opt.sub_models = ablation != "one-net";
   opt.path_weight = args.get_double("--path-weight", 0, 1e6);
   opt.foot_weight = args.get_double("--foot-weight", 0, 1e6);
   opt.schedule = args.get("--schedule");
@@ -87,6 +94,17 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   InpaintModels models;
   InpaintReport r = train_inpaint(models, train, val, opt);
   auto num = [](double v) { return std::to_string(v); };
+  auto figures = [&] {
+    return "held-out gaps (" + std::to_string(r.val_windows) + " windows of " + std::to_string(opt.gap) +
+           " frames), inpainted vs linear blend: joint " + num(r.val_inpaint.joint_deg) + " vs " + num(r.val_linear.joint_deg) +
+           " deg; root " + num(r.val_inpaint.root_mm) + " vs " + num(r.val_linear.root_mm) + " mm; feet " +
+           num(r.val_inpaint.foot_mm) + " vs " + num(r.val_linear.foot_mm) + " mm\n";
+  };
+  if (models.single) {
+    app::remove_checkpoint(opt.checkpoint);
+    std::cout << "the one-net ablation after " << r.steps << " steps (no weights written)\n" << figures();
+    return 0;
+  }
   save_inpaint_models(models, prefix,
                       {{"model", "InpaintNet"}, {"seed", std::to_string(opt.seed)}, {"steps", std::to_string(r.steps)},
                        {"batch", std::to_string(opt.batch)}, {"plan", opt.plan}, {"gap", std::to_string(opt.gap)},
@@ -97,9 +115,7 @@ int run_train_inpaint(const std::vector<std::string>& given) {
                        {"val_foot_mm_inpaint", num(r.val_inpaint.foot_mm)}, {"val_foot_mm_linear", num(r.val_linear.foot_mm)}});
   app::remove_checkpoint(opt.checkpoint);
   std::cout << "wrote " << prefix << "_joint.safetensors and " << prefix << "_root.safetensors after " << r.steps
-            << " steps\nheld-out gaps (" << r.val_windows << " windows of " << opt.gap << " frames), inpainted vs linear blend: joint "
-            << r.val_inpaint.joint_deg << " vs " << r.val_linear.joint_deg << " deg; root " << r.val_inpaint.root_mm << " vs "
-            << r.val_linear.root_mm << " mm; feet " << r.val_inpaint.foot_mm << " vs " << r.val_linear.foot_mm << " mm\n";
+            << " steps\n" << figures();
   return 0;
 }
 

@@ -74,7 +74,8 @@ void InpaintNetOptions::validate() const {
   need(feat > 0 && feat_pad >= feat && feat_pad <= 4096 && feat_pad % div == 0,
        "feat_pad must be >= feat, at most 4096 and a multiple of 2^levels = " + std::to_string(div));
   need(hidden > 0 && hidden <= 4096, "hidden must be in [1, 4096]");
-  need(frame_layers >= 1 && frame_layers <= 64, "frame_layers must be in [1, 64]");
+  need(frame_layers >= 0 && frame_layers <= 64, "frame_layers must be in [0, 64]");
+  need(frame_layers > 0 || feat == params, "without frame layers the U-Net sees the parameters: feat must equal params");
   need(kernel > 0 && kernel % 2 == 1 && kernel <= 63, "kernel must be odd, in [1, 63]");
 }
 
@@ -176,9 +177,11 @@ Tensor UNet::forward(const Tensor& x) {
 InpaintNet::InpaintNet(InpaintNetOptions o, Generator& gen) : Module("InpaintNet"), options(std::move(o)) {
   options.validate();
   const auto& op = options;
-  frame_enc = register_module("frame_enc", conv1d_stack(op.params, op.feat, op.hidden, op.frame_layers, op.kernel, gen));
+  if (op.frame_layers > 0)
+    frame_enc = register_module("frame_enc", conv1d_stack(op.params, op.feat, op.hidden, op.frame_layers, op.kernel, gen));
   unet = register_module("unet", std::make_shared<UNet>(op.unet_channels, op.bottleneck, gen));
-  frame_dec = register_module("frame_dec", conv1d_stack(op.feat, op.params, op.hidden, op.frame_layers, op.kernel, gen));
+  if (op.frame_layers > 0)
+    frame_dec = register_module("frame_dec", conv1d_stack(op.feat, op.params, op.hidden, op.frame_layers, op.kernel, gen));
 }
 
 Tensor InpaintNet::forward(const Tensor& x) {
@@ -188,6 +191,10 @@ Tensor InpaintNet::forward(const Tensor& x) {
                                 std::to_string(op.params) + "], got " + x.shape().str());
   const index_t N = x.size(0), T = op.frames, F = op.feat;
   const int p = (op.feat_pad - op.feat) / 2;
+  if (!frame_enc) {  // the ablation without frame encoder/decoder: the [T, P] map is the image
+    Tensor img = pad(reshape(x, {N, 1, T, F}), 3, p, op.feat_pad - op.feat - p);  // [N, 1, T, Fp]
+    return reshape(slice(unet->forward(img), 3, p, p + F), {N, T, F});          // [N, T, P]
+  }
   Tensor h = frame_enc->forward(transpose(x, 1, 2));             // [N, F, T]
   Tensor img = reshape(transpose(h, 1, 2), {N, 1, T, F});        // [N, 1, T, F]
   img = pad(img, 3, p, op.feat_pad - op.feat - p);               // [N, 1, T, Fp]

@@ -32,7 +32,8 @@ struct InpaintNetOptions {
   int frames = 192;                      // T (must be divisible by 2^levels)
   int feat = 84, feat_pad = 96;          // F and the padded width Fp (divisible by 2^levels)
   int hidden = 128;                      // frame encoder/decoder hidden channels
-  int frame_layers = 6;                  // Conv1d layers in each of frame_enc / frame_dec
+  int frame_layers = 6;                  // Conv1d layers in each of frame_enc / frame_dec; 0: none
+                                         // (Table 3's ablation: the U-Net sees [T, P], feat = P)
   int kernel = 3;                        // frame conv kernel (odd; padding kernel/2)
   std::vector<int> unet_channels{32, 32, 32, 32};  // one per level
   int bottleneck = 32;

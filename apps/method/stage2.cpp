@@ -131,6 +131,11 @@ std::shared_ptr<nn::InpaintNet> make_net(int params, const InpaintTrainOptions& 
   nn::InpaintNetOptions o = nn::InpaintNetOptions::preset(params == 7 ? "root" : "joint", opt.plan);
   o.params = params;
   o.frames = frames;
+  if (!opt.frame_codec) {  // Table 3: the U-Net sees the [T, P] map itself, padded to a multiple of 16
+    o.frame_layers = 0;
+    o.feat = params;
+    o.feat_pad = (params + 15) / 16 * 16;
+  }
   auto net = std::make_shared<nn::InpaintNet>(o, gen);
   if (opt.init == "he") {
     // About 25 ReLU layers deep with no normalisation: under PyTorch's default the signal's
@@ -143,7 +148,8 @@ std::shared_ptr<nn::InpaintNet> make_net(int params, const InpaintTrainOptions& 
   if (opt.zero_init) {
     // The last frame-decoder conv starts at zero, so the pair starts exactly at the blend; its
     // gradient is not zero, so it leaves zero at the first step.
-    const std::string last = "frame_dec." + std::to_string(2 * (o.frame_layers - 1)) + ".";
+    const std::string last =
+        o.frame_layers > 0 ? "frame_dec." + std::to_string(2 * (o.frame_layers - 1)) + "." : std::string("unet.head.");
     for (auto& [name, t] : net->named_parameters())
       if (name.rfind(last, 0) == 0) std::fill_n(t.data(), t.numel(), real(0));
   }
@@ -155,31 +161,44 @@ std::shared_ptr<nn::InpaintNet> make_net(int params, const InpaintTrainOptions& 
 class InpaintPair : public nn::Module {
  public:
   InpaintPair(std::shared_ptr<nn::InpaintNet> joint, std::shared_ptr<nn::InpaintNet> root) : Module("InpaintPair") {
-    register_module("joint", std::move(joint));
-    register_module("root", std::move(root));
+    if (joint) register_module("joint", std::move(joint));
+    if (root) register_module("root", std::move(root));
   }
 };
+
+const nn::InpaintNet& first_net(const InpaintModels& m) { return m.single ? *m.single : *m.joint; }
 
 }  // namespace
 
 void run_inpaint_nets(InpaintModels& nets, index_t N, int gap_start, int gap, const float* base_j, const float* base_r,
                       float* out_j, float* out_r) {
-  const index_t T = nets.joint->options.frames, Pj = nets.joint->options.params;
+  const index_t T = first_net(nets).options.frames, Pj = inpaint_joint_params(nets);
   check_gap_input(nets.gap_input, "inpainting nets");
   const bool zero = nets.gap_input == "zeroed";
   constexpr index_t kBatch = 8;
   NoGradGuard ng;
-  nets.joint->eval();
-  nets.root->eval();
+  for (auto* n : {nets.joint.get(), nets.root.get(), nets.single.get()})
+    if (n) n->eval();
   for (index_t at = 0; at < N; at += kBatch) {
     const index_t b = std::min(kBatch, N - at);
-    auto run = [&](nn::InpaintNet& net, const float* base, float* out, index_t P) {
-      Tensor y = net.forward(net_input(base + at * T * P, b, T, P, gap_start, gap, zero));
+    auto add_base = [&](const Tensor& y, const float* base, float* out, index_t P) {
       for (index_t i = 0; i < b * T * P; ++i) out[at * T * P + i] = y.data()[i] + base[at * T * P + i];
     };
-    run(*nets.joint, base_j, out_j, Pj);
-    run(*nets.root, base_r, out_r, 7);
+    Tensor ji = net_input(base_j + at * T * Pj, b, T, Pj, gap_start, gap, zero);
+    Tensor ri = net_input(base_r + at * T * 7, b, T, 7, gap_start, gap, zero);
+    if (nets.single) {
+      Tensor y = nets.single->forward(concat({ji, ri}, 2));
+      add_base(slice(y, 2, 0, Pj), base_j, out_j, Pj);
+      add_base(slice(y, 2, Pj, Pj + 7), base_r, out_r, 7);
+    } else {
+      add_base(nets.joint->forward(ji), base_j, out_j, Pj);
+      add_base(nets.root->forward(ri), base_r, out_r, 7);
+    }
   }
+}
+
+index_t inpaint_joint_params(const InpaintModels& nets) {
+  return nets.single ? nets.single->options.params - 7 : nets.joint->options.params;
 }
 
 InpaintModels nets_at_window(const InpaintModels& nets, int frames) {
@@ -195,8 +214,12 @@ InpaintModels nets_at_window(const InpaintModels& nets, int frames) {
     for (size_t i = 0; i < sp.size(); ++i) dp[i].second.copy_from(sp[i].second);
     return dst;
   };
-  out.joint = copy(*nets.joint);
-  out.root = copy(*nets.root);
+  if (nets.single) {
+    out.single = copy(*nets.single);
+  } else {
+    out.joint = copy(*nets.joint);
+    out.root = copy(*nets.root);
+  }
   return out;
 }
 
@@ -288,10 +311,10 @@ struct ScoredWindow {
 void score_windows(InpaintModels& nets, const std::vector<ScoredWindow>& windows, int G, InpaintScores* nets_out,
                    InpaintScores* linear_out) {
   const int T = G + 2 * kGapStart, gs = kGapStart;
-  InpaintModels at = nets.joint->options.frames == T ? nets : nets_at_window(nets, T);
+  InpaintModels at = first_net(nets).options.frames == T ? nets : nets_at_window(nets, T);
   const index_t N = static_cast<index_t>(windows.size());
   if (!N) return;
-  const index_t Pj = at.joint->options.params;
+  const index_t Pj = inpaint_joint_params(at);
   std::vector<float> bj(static_cast<size_t>(N * T * Pj)), br(static_cast<size_t>(N * T * 7));
   for (index_t n = 0; n < N; ++n)
     blended_window(*windows[static_cast<size_t>(n)].motion, windows[static_cast<size_t>(n)].start, T, gs, G,
@@ -439,14 +462,6 @@ BatchLosses batch_losses(const Tensor& pj, const Tensor& jt, const Tensor& pr, c
   return l;
 }
 
-// ReduceLROnPlateau on the training loss averaged over each evaluation interval: after `patience`
-// intervals without a 1 % improvement on the best, the rate halves (PyTorch's rel threshold mode).
-struct Plateau {
-  double best = 0;
-  long bad = 0;
-  bool has_best = false;
-};
-
 void log_line(std::ostream& log, int step, double lr, double train_loss, const InpaintScores& tn, const InpaintScores& tl,
               const InpaintScores& vn, const InpaintScores& vl) {
   auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
@@ -494,13 +509,20 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
   const int Pj = joint_params(*usable[0]);
   Generator gen(opt.seed);
   if (!models.loaded()) {
-    models.joint = make_net(Pj, opt, T, gen);
-    models.root = make_net(7, opt, T, gen);
+    if (opt.sub_models) {
+      models.joint = make_net(Pj, opt, T, gen);
+      models.root = make_net(7, opt, T, gen);
+    } else {
+      models.single = make_net(Pj + 7, opt, T, gen);
+    }
     models.gap_input = opt.gap_input;
   }
-  models.joint->train();
-  models.root->train();
-  InpaintPair pair(models.joint, models.root);
+  auto train_mode = [&] {
+    for (auto* n : {models.joint.get(), models.root.get(), models.single.get()})
+      if (n) n->train();
+  };
+  train_mode();
+  InpaintPair pair(models.single ? models.single : models.joint, models.root);
   AdamOptions ao;
   ao.lr = opt.lr;
   Adam adam(pair.named_parameters(), ao);
@@ -524,7 +546,13 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     }
   }
   const std::vector<ScoredWindow> val_windows = protocol_windows(val, G);
-  Plateau plateau;
+  // ReduceLROnPlateau on the training loss averaged over each evaluation interval: halve after
+  // `patience` intervals without a 1 % improvement on the best.
+  ReduceLROnPlateauOptions po;
+  po.factor = 0.5;
+  po.patience = opt.patience;
+  po.threshold = 0.01;
+  ReduceLROnPlateau plateau(adam, po);
   double interval_loss = 0;
   long interval_steps = 0, log_bytes = 0;
   if (ck.resume) {
@@ -537,9 +565,7 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     rep.final_root_loss = extra_double(info, "root_loss", ck.path);
     interval_loss = extra_double(info, "interval_loss", ck.path);
     interval_steps = extra_long(info, "interval_steps", ck.path);
-    plateau.best = extra_double(info, "plateau_best", ck.path);
-    plateau.bad = extra_long(info, "plateau_bad", ck.path);
-    plateau.has_best = extra_long(info, "plateau_has_best", ck.path) != 0;
+    plateau.import_state(info.extra["plateau"], ck.path);
     log_bytes = extra_long(info, "log_bytes", ck.path);
     if (rep.steps > opt.steps)
       throw std::runtime_error(ck.path + ": checkpoint is at step " + std::to_string(rep.steps) + " of a " +
@@ -560,8 +586,9 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     }
     if (!log) throw std::runtime_error(opt.log_path + ": cannot write the training log");
   }
-  const std::string config = "{\"joint\": " + models.joint->options.to_json() +
-                             ", \"root\": " + models.root->options.to_json() + "}";
+  const std::string config = models.single ? "{\"joint\": " + models.single->options.to_json() + "}"
+                                           : "{\"joint\": " + models.joint->options.to_json() +
+                                                 ", \"root\": " + models.root->options.to_json() + "}";
   const motion::Skeleton skel = mean_skeleton(usable);
   Progress progress("train inpaint", opt.steps, rep.steps);
   if (ck.resume) progress.note("resuming " + ck.path + " at step " + std::to_string(rep.steps));
@@ -582,8 +609,16 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     }
     Tensor jb = net_input(jl.data(), B, T, Pj, kGapStart, G, false), rb = net_input(rl.data(), B, T, 7, kGapStart, G, false);
     adam.zero_grad();
-    Tensor pj = add(models.joint->forward(net_input(jl.data(), B, T, Pj, kGapStart, G, zero)), jb);
-    Tensor pr = add(models.root->forward(net_input(rl.data(), B, T, 7, kGapStart, G, zero)), rb);
+    Tensor ji = net_input(jl.data(), B, T, Pj, kGapStart, G, zero), ri = net_input(rl.data(), B, T, 7, kGapStart, G, zero);
+    Tensor pj, pr;
+    if (models.single) {
+      Tensor y = models.single->forward(concat({ji, ri}, 2));
+      pj = add(slice(y, 2, 0, Pj), jb);
+      pr = add(slice(y, 2, Pj, Pj + 7), rb);
+    } else {
+      pj = add(models.joint->forward(ji), jb);
+      pr = add(models.root->forward(ri), rb);
+    }
     BatchLosses l = batch_losses(pj, jt, pr, rt, skel, opt);
     l.total.backward();
     adam.step();
@@ -600,20 +635,12 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
         InpaintScores tn, tl, vn, vl;
         score_windows(models, train_probe, G, &tn, &tl);
         if (!val_windows.empty()) score_windows(models, val_windows, G, &vn, &vl);
-        models.joint->train();
-        models.root->train();
-        log_line(log, rep.steps, adam.options.lr, mean_loss, tn, tl, vn, vl);
+        train_mode();
+        log_line(log, rep.steps, adam.lr(), mean_loss, tn, tl, vn, vl);
         log_bytes = static_cast<long>(log.tellp());
       }
-      if (opt.schedule == "plateau") {
-        if (!plateau.has_best || mean_loss < plateau.best * (1 - 0.01)) {
-          plateau.best = mean_loss, plateau.bad = 0, plateau.has_best = true;
-        } else if (++plateau.bad > opt.patience) {
-          adam.options.lr *= 0.5;
-          plateau.bad = 0;
-          progress.note("learning rate now " + std::to_string(adam.options.lr));
-        }
-      }
+      if (opt.schedule == "plateau" && plateau.step(mean_loss))
+        progress.note("learning rate now " + std::to_string(adam.lr()));
     }
     if (ck.due(rep.steps) && rep.steps < opt.steps) {
       nn::CheckpointInfo info{pair.type(), config, rep.steps, gen.seed(), gen.offset(), ck.extra, {}};
@@ -622,9 +649,7 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
       info.extra["root_loss"] = exact_text(rep.final_root_loss);
       info.extra["interval_loss"] = exact_text(interval_loss);
       info.extra["interval_steps"] = std::to_string(interval_steps);
-      info.extra["plateau_best"] = exact_text(plateau.best);
-      info.extra["plateau_bad"] = std::to_string(plateau.bad);
-      info.extra["plateau_has_best"] = plateau.has_best ? "1" : "0";
+      info.extra["plateau"] = plateau.export_state();
       info.extra["log_bytes"] = std::to_string(log_bytes);
       nn::save_checkpoint(ck.path, pair, &adam, info);
     }

@@ -25,10 +25,13 @@ constexpr int kWindow = 192, kGapStart = 64, kGap = 64;
 
 struct InpaintModels {
   std::shared_ptr<nn::InpaintNet> joint, root;
+  // Table 3's ablation "without sub-models": one net over [T, P_j + 7] (joint and root parameters
+  // side by side) instead of the pair; joint and root are then null. Not saved (an ablation).
+  std::shared_ptr<nn::InpaintNet> single;
   // What the nets see in the gap: "zeroed" (the paper's input) or "blend" (the linear blend they
   // correct). Either way they output a residual that is added to the blend.
   std::string gap_input = "zeroed";
-  bool loaded() const { return joint && root; }
+  bool loaded() const { return (joint && root) || single; }
 };
 
 // Fills [T, P_j] and [T, 7] (row-major) from frames [start, start + T) of m (clamped at the ends).
@@ -44,6 +47,8 @@ void write_gap(motion::Motion& m, int start, int gap_start, int gap_len, const f
 // in batches of 8. Deterministic.
 void run_inpaint_nets(InpaintModels& nets, index_t N, int gap_start, int gap, const float* base_j, const float* base_r,
                       float* out_j, float* out_r);
+// P_j of the nets (the single net's parameters minus the root's 7).
+index_t inpaint_joint_params(const InpaintModels& nets);
 // The nets, copied to run on windows of `frames` frames (the copies share no storage with the originals).
 InpaintModels nets_at_window(const InpaintModels& nets, int frames);
 
@@ -86,12 +91,15 @@ struct InpaintTrainOptions {
   bool zero_init = false;  // the last frame-decoder layer starts at zero: the pair starts at the blend
   bool mirror = false;     // add every training capture's mirror image (mirror_motion)
   bool overfit_one_batch = false;  // the diagnostic: train on the first batch only
+  // Table 3's ablations: frame_codec = false drops the frame encoder/decoder (the U-Net sees the
+  // parameters); sub_models = false trains one net for joints and root together.
+  bool frame_codec = true, sub_models = true;
   // Extra loss terms, in cm: the gap's root path as write_gap integrates it (mean distance per
   // frame), and the feet's positions through forward kinematics of both nets' outputs on the
   // training captures' mean skeleton (LeftFoot, RightFoot, LeftToe, RightToe). 0 = off.
   double path_weight = 0, foot_weight = 0;
   // "constant" or "plateau": ReduceLROnPlateau (halve after `patience` evaluation intervals without
-  // a 1 % better mean training loss). eval_every: steps between evaluations (0 = none); with a
+  // a 1 % better mean training loss; the run's log shows the rate). eval_every: steps between evaluations (0 = none); with a
   // log_path each writes one JSON line: train/val joint, root and foot errors as ratios to the blend.
   std::string schedule = "constant";
   int patience = 4, eval_every = 0;

@@ -204,16 +204,26 @@ TEST_CASE("train-inpaint options: each recipe choice is checked, the nets start 
 
   // Zero steps of a zero-initialised pair: exactly the blend, on either input.
   std::vector<motion::Motion> train{test::procedural_dance(300)}, val{test::procedural_dance(400)};
-  for (const char* input : {"zeroed", "blend"}) {
+  // The same for Table 3's ablations: without the frame encoder/decoder, and one net for both.
+  for (const char* input : {"zeroed", "blend", "no-frame-codec", "one-net"}) {
     InpaintTrainOptions z;
     z.steps = 0;
     z.batch = 1;
     z.init = "he";
     z.zero_init = true;
-    z.gap_input = input;
+    const std::string what = input;
+    z.gap_input = what == "blend" ? "blend" : "zeroed";
+    z.frame_codec = what != "no-frame-codec";
+    z.sub_models = what != "one-net";
+    INFO(what);
     InpaintModels nets;
     const InpaintReport r = train_inpaint(nets, train, val, z);
-    CHECK(nets.gap_input == input);
+    CHECK(nets.gap_input == z.gap_input);
+    CHECK(bool(nets.single) == (what == "one-net"));
+    if (what == "no-frame-codec") {
+      CHECK_FALSE(nets.joint->frame_enc);
+      CHECK(nets.joint->options.parameter_count() == static_cast<std::int64_t>(nets.joint->num_parameters()));
+    }
     REQUIRE(r.val_windows > 0);
     CHECK(r.val_inpaint.joint_deg == Approx(r.val_linear.joint_deg).epsilon(1e-4));
     CHECK(r.val_inpaint.root_mm == Approx(r.val_linear.root_mm).epsilon(1e-4).margin(0.01));
