@@ -57,7 +57,10 @@ int main(int argc, char** argv) {
   try {
     return it->second.run(rest);
   } catch (const choreo::cli::UsageError& e) {
-    std::cerr << "choreo " << args[0] << ": " << e.what();
+    // Errors found while parsing carry the usage text (ending in a newline); a check after parsing
+    // (a value out of its range) is one line that still needs its newline.
+    const std::string what = e.what();
+    std::cerr << "choreo " << args[0] << ": " << what << (what.empty() || what.back() != '\n' ? "\n" : "");
     return 2;
   } catch (const std::bad_alloc&) {
     std::cerr << "choreo " << args[0] << ": error: out of memory (an input is far larger than expected, or damaged)\n";

@@ -14,21 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def read_log(path):
-    rows = []
-    with open(path) as f:
-        for n, line in enumerate(f, 1):
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                rows.append(json.loads(line))
-            except json.JSONDecodeError as e:
-                sys.exit(f"{path}:{n}: not a JSON line ({e.msg})")
-    if not rows:
-        sys.exit(f"{path}: empty training log")
-    return rows
+from training_log import read_log  # noqa: E402
 
 
 def plot_curves(rows, out):

@@ -86,6 +86,7 @@ TEST_CASE("dance: bad input gives one clear error, a non-zero exit and no output
   // absurd options are usage errors (exit 2)
   CHECK(run_command(dance_cmd("'" + song() + "' --temperature -1 -o " + dir + "/o3"), &log) == 2);
   CHECK(run_command(dance_cmd("'" + song() + "' --style X -o " + dir + "/o3"), &log) == 2);
+  CHECK((!log.empty() && log.back() == '\n'));  // a range check after parsing still ends its line
   CHECK(run_command(dance_cmd("'" + song() + "' --bogus"), &log) == 2);
   CHECK_FALSE(fs::exists(dir + "/o3"));
   // a missing model file is named
