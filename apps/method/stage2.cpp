@@ -15,6 +15,7 @@
 #include "core/ops.h"
 #include "core/optim.h"
 #include "motion/blend.h"
+#include "motion/motion_quality.h"
 #include "motion/quat.h"
 #include "motion/solver.h"
 #include "nn/checkpoint.h"
@@ -326,12 +327,12 @@ void score_windows(InpaintModels& nets, const std::vector<ScoredWindow>& windows
   for (index_t n = 0; n < N; ++n) {
     const ScoredWindow& w = windows[static_cast<size_t>(n)];
     const Motion truth = w.motion->slice(w.start, T);
-    Motion lin = truth, inp = truth;
+    Motion lin = truth;
     motion::blend_linear(lin, gs, G);
-    inp = lin;
+    Motion inp = lin;
     write_gap(inp, 0, gs, G, oj.data() + n * T * Pj, orr.data() + n * T * 7);
-    std::vector<int> feet;
-    for (const char* f : {"LeftFoot", "RightFoot", "LeftToe", "RightToe"})
+    std::vector<int> feet;  // the joints that skate
+    for (const std::string& f : motion::ContactOptions{}.joints)
       if (truth.skeleton.find(f) >= 0) feet.push_back(truth.skeleton.find(f));
     for (int f = gs; f < gs + G; ++f) {
       const auto pt = motion::forward_kinematics(truth, f);
@@ -429,9 +430,9 @@ Tensor gap_feet(const Tensor& joint, const Tensor& root, const motion::Skeleton&
                        reshape(slice(joint, 1, gap_start, gap_start + G), Shape{B, G, J - 1, 4})}, 2);  // [B, G, J, 4]
   Tensor pos = forward_kinematics(rot, gap_root_path(root, gap_start, gap), offsets, s.parents);  // [B, G, J, 3]
   std::vector<Tensor> feet;
-  for (const char* f : {"LeftFoot", "RightFoot", "LeftToe", "RightToe"}) {
+  for (const std::string& f : motion::ContactOptions{}.joints) {  // the joints that skate
     const int j = s.find(f);
-    if (j < 0) throw std::invalid_argument(std::string("gap_feet: the skeleton has no ") + f);
+    if (j < 0) throw std::invalid_argument("gap_feet: the skeleton has no " + f);
     feet.push_back(slice(pos, 2, j, j + 1));
   }
   return concat(feet, 2);  // [B, G, 4, 3]
