@@ -38,6 +38,9 @@ int run_train_inpaint(const std::vector<std::string>& given) {
       .flag("--overfit-one-batch", "the diagnostic: every step trains on the first batch")
       .option("--path-weight", "X", "weight of the root-path loss (cm, as the gap is written back)", "0")
       .option("--foot-weight", "X", "weight of the foot-position loss through forward kinematics (cm)", "0")
+      .option("--velocity-weight", "X", "weight of the L1 loss on both nets' frame-to-frame output differences", "0")
+      .option("--foot-velocity-weight", "X", "weight of the foot-displacement loss through forward kinematics (cm/frame)", "0")
+      .option("--residual-sigma", "F", "low-pass the nets' residual in time by a Gaussian of F frames (0: off)", "0")
       .option("--schedule", "S", "learning rate: constant or plateau (halve after --patience flat intervals)", "constant")
       .option("--patience", "N", "evaluation intervals without a 1% better training loss before the rate halves", "4")
       .option("--eval-every", "N", "steps between evaluations of the curves (0: none)", "0")
@@ -66,6 +69,9 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   opt.sub_models = ablation != "one-net";
   opt.path_weight = args.get_double("--path-weight", 0, 1e6);
   opt.foot_weight = args.get_double("--foot-weight", 0, 1e6);
+  opt.velocity_weight = args.get_double("--velocity-weight", 0, 1e6);
+  opt.foot_velocity_weight = args.get_double("--foot-velocity-weight", 0, 1e6);
+  opt.residual_sigma = args.get_double("--residual-sigma", 0, 32);
   opt.schedule = args.get("--schedule");
   opt.patience = args.get_int("--patience", 0, 1000000);
   opt.eval_every = args.get_int("--eval-every", 0, 10000000);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <stdexcept>
 
 #include "apps/method/progress.h"
@@ -187,13 +188,14 @@ void run_inpaint_nets(InpaintModels& nets, index_t N, int gap_start, int gap, co
     };
     Tensor ji = net_input(base_j + at * T * Pj, b, T, Pj, gap_start, gap, zero);
     Tensor ri = net_input(base_r + at * T * 7, b, T, 7, gap_start, gap, zero);
+    const double sigma = nets.residual_sigma;
     if (nets.single) {
-      Tensor y = nets.single->forward(concat({ji, ri}, 2));
+      Tensor y = smooth_in_time(nets.single->forward(concat({ji, ri}, 2)), sigma);
       add_base(slice(y, 2, 0, Pj), base_j, out_j, Pj);
       add_base(slice(y, 2, Pj, Pj + 7), base_r, out_r, 7);
     } else {
-      add_base(nets.joint->forward(ji), base_j, out_j, Pj);
-      add_base(nets.root->forward(ri), base_r, out_r, 7);
+      add_base(smooth_in_time(nets.joint->forward(ji), sigma), base_j, out_j, Pj);
+      add_base(smooth_in_time(nets.root->forward(ri), sigma), base_r, out_r, 7);
     }
   }
 }
@@ -205,6 +207,7 @@ index_t inpaint_joint_params(const InpaintModels& nets) {
 InpaintModels nets_at_window(const InpaintModels& nets, int frames) {
   InpaintModels out;
   out.gap_input = nets.gap_input;
+  out.residual_sigma = nets.residual_sigma;
   auto copy = [&](const nn::InpaintNet& src) {
     nn::InpaintNetOptions o = src.options;
     o.frames = frames;
@@ -323,7 +326,9 @@ void score_windows(InpaintModels& nets, const std::vector<ScoredWindow>& windows
   std::vector<float> oj(bj.size()), orr(br.size());
   run_inpaint_nets(at, N, gs, G, bj.data(), br.data(), oj.data(), orr.data());
   double sums[2][3] = {{0, 0, 0}, {0, 0, 0}};
+  motion::Pooled skate[2], jerk[2];
   long frames = 0;
+  std::map<const Motion*, std::vector<double>> floors;  // each capture's floor levels, as eval-inpaint sets them
   for (index_t n = 0; n < N; ++n) {
     const ScoredWindow& w = windows[static_cast<size_t>(n)];
     const Motion truth = w.motion->slice(w.start, T);
@@ -331,6 +336,13 @@ void score_windows(InpaintModels& nets, const std::vector<ScoredWindow>& windows
     motion::blend_linear(lin, gs, G);
     Motion inp = lin;
     write_gap(inp, 0, gs, G, oj.data() + n * T * Pj, orr.data() + n * T * 7);
+    auto fl = floors.find(w.motion);
+    if (fl == floors.end()) fl = floors.emplace(w.motion, motion::floor_levels(*w.motion)).first;
+    const Motion* both[2] = {&inp, &lin};
+    for (int k = 0; k < 2; ++k) {
+      skate[k].add(motion::foot_skating(*both[k], truth, gs - 1, gs + G, fl->second));
+      jerk[k].add(motion::jerk(*both[k], gs - 3, gs + G + 2));
+    }
     std::vector<int> feet;  // the joints that skate
     for (const std::string& f : motion::ContactOptions{}.joints)
       if (truth.skeleton.find(f) >= 0) feet.push_back(truth.skeleton.find(f));
@@ -356,6 +368,8 @@ void score_windows(InpaintModels& nets, const std::vector<ScoredWindow>& windows
     outs[k]->joint_deg = sums[k][0] / frames;
     outs[k]->root_mm = sums[k][1] / frames;
     outs[k]->foot_mm = sums[k][2] / frames;
+    outs[k]->skate_mm_s = skate[k].mean();
+    outs[k]->jerk_m_s3 = jerk[k].mean();
   }
   nets_out->windows = linear_out->windows = static_cast<int>(N);
 }
@@ -382,7 +396,7 @@ namespace {
 
 // The training losses of one batch (see InpaintTrainOptions for what each term is).
 struct BatchLosses {
-  Tensor joint, root, path, foot, total;
+  Tensor joint, root, path, foot, velocity, foot_velocity, total;
 };
 
 // [G + 1, G], transposed: the map from root displacements at window frames gs .. gs + G (cm per
@@ -394,6 +408,11 @@ Tensor path_matrix(int G) {
     for (int k = 0; k <= G; ++k)
       a.data()[k * G + i] = static_cast<real>((k <= i ? 1.0 : 0.0) - double(i + 1) / (G + 1));
   return a;
+}
+
+// x[:, t + 1] − x[:, t] for the frames first <= t < t + 1 < last of x [B, T, ...]: [B, last − first − 1, ...].
+Tensor frame_steps(const Tensor& x, int first, int last) {
+  return sub(slice(x, 1, first + 1, last), slice(x, 1, first, last - 1));
 }
 
 // Mean Euclidean norm over the last dim of a − b.
@@ -419,6 +438,20 @@ Tensor gap_root_path(const Tensor& root, int gap_start, int gap) {
   Tensor d = transpose(slice(slice(root, 1, gap_start, gap_start + gap + 1), 2, 0, 3), 1, 2);  // [B, 3, G + 1]
   Tensor p = matmul(reshape(d, Shape{B * 3, gap + 1}), path_matrix(gap));                   // [B·3, G]
   return transpose(reshape(p, Shape{B, 3, gap}), 1, 2);                                      // [B, G, 3]
+}
+
+Tensor smooth_in_time(const Tensor& y, double sigma) {
+  if (sigma <= 0) return y;
+  const index_t B = y.size(0), T = y.size(1), P = y.size(2);
+  Tensor k = Tensor::empty({T, T});  // [s, t]: the weight of frame s in output frame t
+  for (index_t t = 0; t < T; ++t) {
+    double total = 0;
+    for (index_t u = 0; u < T; ++u) total += std::exp(-0.5 * double((t - u) * (t - u)) / (sigma * sigma));
+    for (index_t u = 0; u < T; ++u)
+      k.data()[u * T + t] = static_cast<real>(std::exp(-0.5 * double((t - u) * (t - u)) / (sigma * sigma)) / total);
+  }
+  Tensor x = reshape(transpose(y, 1, 2), Shape{B * P, T});                 // [B·P, T]
+  return transpose(reshape(matmul(x, k), Shape{B, P, T}), 1, 2);           // [B, T, P]
 }
 
 Tensor gap_feet(const Tensor& joint, const Tensor& root, const motion::Skeleton& s, int gap_start, int gap) {
@@ -456,9 +489,22 @@ BatchLosses batch_losses(const Tensor& pj, const Tensor& jt, const Tensor& pr, c
     l.path = mean_distance(gap_root_path(pr, gs, G), gap_root_path(rt, gs, G));
     l.total = add(l.total, mul_scalar(l.path, static_cast<real>(opt.path_weight)));
   }
-  if (opt.foot_weight > 0) {
-    l.foot = mean_distance(gap_feet(pj, pr, skel, gs, G), gap_feet(jt, rt, skel, gs, G));
-    l.total = add(l.total, mul_scalar(l.foot, static_cast<real>(opt.foot_weight)));
+  if (opt.foot_weight > 0 || opt.foot_velocity_weight > 0) {
+    const Tensor fp = gap_feet(pj, pr, skel, gs, G), ft = gap_feet(jt, rt, skel, gs, G);  // [B, G, 4, 3]
+    if (opt.foot_weight > 0) {
+      l.foot = mean_distance(fp, ft);
+      l.total = add(l.total, mul_scalar(l.foot, static_cast<real>(opt.foot_weight)));
+    }
+    if (opt.foot_velocity_weight > 0) {
+      l.foot_velocity = mean_distance(frame_steps(fp, 0, G), frame_steps(ft, 0, G));
+      l.total = add(l.total, mul_scalar(l.foot_velocity, static_cast<real>(opt.foot_velocity_weight)));
+    }
+  }
+  if (opt.velocity_weight > 0) {
+    // The steps gs - 1 -> gs through gs + G - 1 -> gs + G: into, across and out of the gap.
+    l.velocity = add(l1_loss(frame_steps(pj, gs - 1, gs + G + 1), frame_steps(jt, gs - 1, gs + G + 1)),
+                     l1_loss(frame_steps(pr, gs - 1, gs + G + 1), frame_steps(rt, gs - 1, gs + G + 1)));
+    l.total = add(l.total, mul_scalar(l.velocity, static_cast<real>(opt.velocity_weight)));
   }
   return l;
 }
@@ -469,11 +515,15 @@ void log_line(std::ostream& log, int step, double lr, double train_loss, const I
   log << "{\"step\": " << step << ", \"lr\": " << lr << ", \"train_loss\": " << train_loss
       << ", \"train_joint_ratio\": " << ratio(tn.joint_deg, tl.joint_deg)
       << ", \"train_root_ratio\": " << ratio(tn.root_mm, tl.root_mm)
-      << ", \"train_foot_ratio\": " << ratio(tn.foot_mm, tl.foot_mm);
+      << ", \"train_foot_ratio\": " << ratio(tn.foot_mm, tl.foot_mm)
+      << ", \"train_skate_ratio\": " << ratio(tn.skate_mm_s, tl.skate_mm_s)
+      << ", \"train_jerk_ratio\": " << ratio(tn.jerk_m_s3, tl.jerk_m_s3);
   if (vl.windows)
     log << ", \"val_joint_ratio\": " << ratio(vn.joint_deg, vl.joint_deg)
         << ", \"val_root_ratio\": " << ratio(vn.root_mm, vl.root_mm)
-        << ", \"val_foot_ratio\": " << ratio(vn.foot_mm, vl.foot_mm) << ", \"val_joint_deg\": " << vn.joint_deg
+        << ", \"val_foot_ratio\": " << ratio(vn.foot_mm, vl.foot_mm)
+        << ", \"val_skate_ratio\": " << ratio(vn.skate_mm_s, vl.skate_mm_s)
+        << ", \"val_jerk_ratio\": " << ratio(vn.jerk_m_s3, vl.jerk_m_s3) << ", \"val_joint_deg\": " << vn.joint_deg
         << ", \"val_root_mm\": " << vn.root_mm << ", \"val_foot_mm\": " << vn.foot_mm;
   log << "}\n" << std::flush;
 }
@@ -489,8 +539,10 @@ void InpaintTrainOptions::validate() const {
   need(loss_region == "window" || loss_region == "gap", "loss region must be window or gap");
   need(schedule == "constant" || schedule == "plateau", "schedule must be constant or plateau");
   need(init == "default" || init == "he", "init must be default or he");
-  need(path_weight >= 0 && foot_weight >= 0 && std::isfinite(path_weight) && std::isfinite(foot_weight),
-       "loss weights must be finite and >= 0");
+  need(std::isfinite(residual_sigma) && residual_sigma >= 0 && residual_sigma <= 32,
+       "the residual's smoothing must be 0 to 32 frames");
+  for (double w : {path_weight, foot_weight, velocity_weight, foot_velocity_weight})
+    need(w >= 0 && std::isfinite(w), "loss weights must be finite and >= 0");
   need(schedule != "plateau" || eval_every > 0, "the plateau schedule needs an evaluation interval");
 }
 
@@ -517,6 +569,7 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
       models.single = make_net(Pj + 7, opt, T, gen);
     }
     models.gap_input = opt.gap_input;
+    models.residual_sigma = opt.residual_sigma;
   }
   auto train_mode = [&] {
     for (auto* n : {models.joint.get(), models.root.get(), models.single.get()})
@@ -612,13 +665,14 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     adam.zero_grad();
     Tensor ji = net_input(jl.data(), B, T, Pj, kGapStart, G, zero), ri = net_input(rl.data(), B, T, 7, kGapStart, G, zero);
     Tensor pj, pr;
+    const double sigma = models.residual_sigma;
     if (models.single) {
-      Tensor y = models.single->forward(concat({ji, ri}, 2));
+      Tensor y = smooth_in_time(models.single->forward(concat({ji, ri}, 2)), sigma);
       pj = add(slice(y, 2, 0, Pj), jb);
       pr = add(slice(y, 2, Pj, Pj + 7), rb);
     } else {
-      pj = add(models.joint->forward(ji), jb);
-      pr = add(models.root->forward(ri), rb);
+      pj = add(smooth_in_time(models.joint->forward(ji), sigma), jb);
+      pr = add(smooth_in_time(models.root->forward(ri), sigma), rb);
     }
     BatchLosses l = batch_losses(pj, jt, pr, rt, skel, opt);
     l.total.backward();

@@ -31,6 +31,10 @@ struct InpaintModels {
   // What the nets see in the gap: "zeroed" (the paper's input) or "blend" (the linear blend they
   // correct). Either way they output a residual that is added to the blend.
   std::string gap_input = "zeroed";
+  // The residual is low-passed in time by a Gaussian of this many frames before it is added (0:
+  // as the nets output it). The U-Net's stride-2 transposed convolutions give every other frame
+  // its own kernel, a frame-to-frame pattern that real motion does not have.
+  double residual_sigma = 0;
   bool loaded() const { return (joint && root) || single; }
 };
 
@@ -74,6 +78,9 @@ motion::Motion mirror_motion(const motion::Motion& m);
 //   gap_feet: joint [B, T, P_j] and root [B, T, 7] -> [B, G, 4, 3] the positions (cm, same frame)
 //     of LeftFoot, RightFoot, LeftToe and RightToe by forward kinematics on skeleton s.
 Tensor gap_root_path(const Tensor& root, int gap_start, int gap);
+// y [B, T, P] low-passed along T: out[b, t] = sum_s w(t − s) y[b, s] / sum_s w(t − s) over the
+// window's frames, w a Gaussian of `sigma` frames (sigma 0: y itself). Differentiable.
+Tensor smooth_in_time(const Tensor& y, double sigma);
 Tensor gap_feet(const Tensor& joint, const Tensor& root, const motion::Skeleton& s, int gap_start, int gap);
 
 struct InpaintTrainOptions {
@@ -98,6 +105,14 @@ struct InpaintTrainOptions {
   // frame), and the feet's positions through forward kinematics of both nets' outputs on the
   // training captures' mean skeleton (LeftFoot, RightFoot, LeftToe, RightToe). 0 = off.
   double path_weight = 0, foot_weight = 0;
+  // Temporal terms (the nets' outputs jitter from frame to frame where the truth does not):
+  // velocity_weight: L1 between the predicted and true frame-to-frame differences of both nets'
+  // outputs over every step into, through and out of the gap; foot_velocity_weight: the mean
+  // distance (cm/frame) between predicted and true frame-to-frame foot displacements in the gap,
+  // through forward kinematics. Where the truth's foot is planted its displacement is zero, so
+  // this term is also the contact term: it penalises a foot that slides while the truth's stands.
+  double velocity_weight = 0, foot_velocity_weight = 0;
+  double residual_sigma = 0;  // InpaintModels::residual_sigma of new nets (frames)
   // "constant" or "plateau": ReduceLROnPlateau (halve after `patience` evaluation intervals without
   // a 1 % better mean training loss; the run's log shows the rate). eval_every: steps between evaluations (0 = none); with a
   // log_path each writes one JSON line: train/val joint, root and foot errors as ratios to the blend.
@@ -110,10 +125,11 @@ struct InpaintTrainOptions {
   void validate() const;  // throws std::invalid_argument naming the bad option
 };
 
-// Mean errors per gap frame over a set of windows.
+// Mean errors per gap frame over a set of windows, and the motion-quality measures of the gap
+// (eval-inpaint's definitions): skating on the truth's contacts (mm/s) and jerk (m/s^3).
 struct InpaintScores {
   int windows = 0;
-  double joint_deg = 0, root_mm = 0, foot_mm = 0;
+  double joint_deg = 0, root_mm = 0, foot_mm = 0, skate_mm_s = 0, jerk_m_s3 = 0;
 };
 
 struct InpaintReport {

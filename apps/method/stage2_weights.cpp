@@ -1,6 +1,8 @@
 // See stage2_weights.h.
 #include "apps/method/stage2_weights.h"
 
+#include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "core/rng.h"
@@ -18,6 +20,7 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   meta_r["part"] = "root";
   meta_r["options"] = models.root->options.to_json();
   meta_j["gap_input"] = meta_r["gap_input"] = models.gap_input;
+  meta_j["residual_sigma"] = meta_r["residual_sigma"] = exact_text(models.residual_sigma);
   meta_j[kParamsChecksumKey] = meta_r["joint_" + std::string(kParamsChecksumKey)] = params_checksum(*models.joint);
   meta_r[kParamsChecksumKey] = meta_j["root_" + std::string(kParamsChecksumKey)] = params_checksum(*models.root);
   // Each file names its partner's checksum: a run killed between the two writes, or files from
@@ -59,6 +62,15 @@ InpaintModels load_inpaint_models(const std::string& prefix) {
         if (gi->second != "zeroed" && gi->second != "blend")
           throw std::runtime_error(path + ": bad 'gap_input' metadata '" + gi->second + "' (zeroed or blend)");
         models.gap_input = gi->second;
+      }
+      // Files written before the residual could be smoothed hold no key: it was not.
+      auto rs = f.metadata.find("residual_sigma");
+      if (rs != f.metadata.end()) {
+        char* end = nullptr;
+        const double v = std::strtod(rs->second.c_str(), &end);
+        if (rs->second.empty() || *end || !std::isfinite(v) || v < 0 || v > 32)
+          throw std::runtime_error(path + ": bad 'residual_sigma' metadata '" + rs->second + "' (0 to 32 frames)");
+        models.residual_sigma = v;
       }
     }
     (std::string(part) == "joint" ? models.joint : models.root) = std::move(net);

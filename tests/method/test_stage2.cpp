@@ -2,6 +2,7 @@
 // motion (rotations and the root path), and windows past the motion's ends repeat its end frames.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 
 #include "apps/method/stage2.h"
@@ -72,11 +73,21 @@ TEST_CASE("stage-2 weights: the pair loads together, a mixed or damaged pair is 
   };
   const std::string dir = (fs::temp_directory_path() / "choreo_test_stage2_pair").string();
   fs::create_directories(dir);
-  save_inpaint_models(make(1), dir + "/a", {{"seed", "1"}});
+  InpaintModels smoothed = make(1);
+  smoothed.residual_sigma = 1.75;
+  save_inpaint_models(smoothed, dir + "/a", {{"seed", "1"}});
   save_inpaint_models(make(2), dir + "/b", {{"seed", "2"}});
   const InpaintModels a = load_inpaint_models(dir + "/a");
   CHECK(a.loaded());
   CHECK(a.joint->options.params == 8);
+  CHECK(a.residual_sigma == 1.75);
+  CHECK(load_inpaint_models(dir + "/b").residual_sigma == 0);
+  for (const std::string bad : {"-1", "nan", "2x", "", "40"}) {
+    smoothed.joint->save(dir + "/c_joint.safetensors", {{"options", smoothed.joint->options.to_json()}, {"residual_sigma", bad}});
+    fs::copy_file(dir + "/a_root.safetensors", dir + "/c_root.safetensors", fs::copy_options::overwrite_existing);
+    CHECK_THROWS_WITH(load_inpaint_models(dir + "/c"),
+                      Catch::StartsWith(dir + "/c_joint.safetensors: bad 'residual_sigma' metadata '" + bad + "'"));
+  }
   // A run killed between the two writes leaves one new file beside an old one.
   fs::copy_file(dir + "/b_root.safetensors", dir + "/a_root.safetensors", fs::copy_options::overwrite_existing);
   CHECK_THROWS_WITH(load_inpaint_models(dir + "/a"), Catch::Contains("different saves"));
@@ -199,6 +210,8 @@ TEST_CASE("train-inpaint options: each recipe choice is checked, the nets start 
   bad([](InpaintTrainOptions& b) { b.loss_region = "feet"; }, "loss region");
   bad([](InpaintTrainOptions& b) { b.gap = 30; }, "multiple of 16");
   bad([](InpaintTrainOptions& b) { b.foot_weight = -1; }, "loss weights");
+  bad([](InpaintTrainOptions& b) { b.velocity_weight = std::nan(""); }, "loss weights");
+  bad([](InpaintTrainOptions& b) { b.foot_velocity_weight = -0.5; }, "loss weights");
   bad([](InpaintTrainOptions& b) { b.schedule = "plateau"; }, "evaluation interval");
   bad([](InpaintTrainOptions& b) { b.init = "xavier"; }, "init");
 
@@ -228,5 +241,74 @@ TEST_CASE("train-inpaint options: each recipe choice is checked, the nets start 
     CHECK(r.val_inpaint.joint_deg == Approx(r.val_linear.joint_deg).epsilon(1e-4));
     CHECK(r.val_inpaint.root_mm == Approx(r.val_linear.root_mm).epsilon(1e-4).margin(0.01));
     CHECK(r.val_inpaint.foot_mm == Approx(r.val_linear.foot_mm).epsilon(1e-4).margin(0.01));
+    CHECK(r.val_linear.skate_mm_s > 0);
+    CHECK(r.val_inpaint.skate_mm_s == Approx(r.val_linear.skate_mm_s).epsilon(1e-3).margin(0.1));
+    CHECK(r.val_linear.jerk_m_s3 > 0);
+    CHECK(r.val_inpaint.jerk_m_s3 == Approx(r.val_linear.jerk_m_s3).epsilon(1e-2));
   }
+}
+
+TEST_CASE("smooth_in_time: a normalised Gaussian along the window's frames", "[method]") {
+  const index_t B = 2, T = 32, P = 3;
+  Tensor y = Tensor::empty({B, T, P});
+  for (index_t i = 0; i < y.numel(); ++i) y.data()[i] = static_cast<real>(((i / P) % 2 ? 1.0 : -1.0) + 0.25 * (i % P));
+  const Tensor same = smooth_in_time(y, 0);
+  for (index_t i = 0; i < y.numel(); ++i) REQUIRE(same.data()[i] == y.data()[i]);
+  const Tensor s = smooth_in_time(y, 2);
+  REQUIRE(s.size(0) == B);
+  REQUIRE(s.size(1) == T);
+  REQUIRE(s.size(2) == P);
+  // The frame-to-frame alternation (±1) is all but gone, each channel's offset (0.25·p) stays:
+  // rows sum to one, so a constant passes unchanged.
+  for (index_t b = 0; b < B; ++b)
+    for (index_t t = 6; t < T - 6; ++t)
+      for (index_t p = 0; p < P; ++p) {
+        CHECK(std::abs(s.data()[(b * T + t) * P + p] - 0.25 * double(p)) < 1e-3);
+      }
+  // By hand at one interior frame.
+  double num = 0, den = 0;
+  for (index_t u = 0; u < T; ++u) {
+    const double w = std::exp(-0.5 * double((10 - u) * (10 - u)) / 4.0);
+    num += w * y.data()[(1 * T + u) * P + 2], den += w;
+  }
+  CHECK(s.data()[(1 * T + 10) * P + 2] == Approx(num / den).margin(1e-5));
+}
+
+TEST_CASE("train-inpaint temporal terms: they train, move the nets off the blend, and repeat to the bit", "[method]") {
+  std::vector<motion::Motion> train{test::procedural_dance(300)}, val{test::procedural_dance(400)};
+  auto run = [&](double velocity, double foot_velocity) {
+    InpaintTrainOptions o;
+    o.steps = 3;
+    o.batch = 2;
+    o.init = "he";
+    o.zero_init = true;
+    o.loss_region = "gap";
+    o.frame_codec = false;
+    o.velocity_weight = velocity;
+    o.foot_velocity_weight = foot_velocity;
+    InpaintModels nets;
+    return train_inpaint(nets, train, val, o).val_inpaint;
+  };
+  const InpaintScores none = run(0, 0), both = run(1, 1), again = run(1, 1), feet = run(0, 1);
+  // Untrained He nets (not zero-initialised) jitter; the low-pass takes most of it out.
+  auto untrained = [&](double sigma) {
+    InpaintTrainOptions o;
+    o.steps = 0;
+    o.init = "he";
+    o.frame_codec = false;
+    o.residual_sigma = sigma;
+    InpaintModels nets;
+    const InpaintScores r = train_inpaint(nets, train, val, o).val_inpaint;
+    CHECK(nets.residual_sigma == sigma);
+    return r;
+  };
+  const InpaintScores raw = untrained(0), smooth = untrained(2);
+  CHECK(smooth.jerk_m_s3 < 0.5 * raw.jerk_m_s3);
+  CHECK(both.joint_deg == again.joint_deg);
+  CHECK(both.root_mm == again.root_mm);
+  CHECK(both.jerk_m_s3 == again.jerk_m_s3);
+  // Each term changes the gradient, so the nets after three steps differ.
+  CHECK(both.joint_deg != none.joint_deg);
+  CHECK(feet.root_mm != none.root_mm);
+  CHECK(std::isfinite(both.skate_mm_s));
 }
