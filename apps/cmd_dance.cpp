@@ -47,6 +47,7 @@ int run_dance(const std::vector<std::string>& argv) {
               "linear")
       .option("--inpaint", "PREFIX", "stage-2 weights PREFIX_joint/_root.safetensors (from choreo train-inpaint)",
               "<assets>/models/inpaint")
+      .flag("--plant-feet", "hold the feet still where a transition puts them on the floor (two-bone IK)")
       .threads("2");
   add_generation_options(args);
   cli::add_activation_options(args);
@@ -82,11 +83,14 @@ int run_dance(const std::vector<std::string>& argv) {
   if (units.empty()) throw std::runtime_error(song + ": no dance unit fits the " + std::to_string(in.beats.size()) + " beats found");
   std::cerr << "dance: " << units.size() << " units, style " << units[0].tag.substr(0, 1) << "\n";
 
-  const motion::StitchedDance dance = perform_units(units, in.beats, pack, transition == "inpaint" ? &inpaint : nullptr);
+  const motion::FootPlantOptions plant;
+  const motion::StitchedDance dance = perform_units(units, in.beats, pack, transition == "inpaint" ? &inpaint : nullptr,
+                                                    args.has("--plant-feet") ? &plant : nullptr);
 
   // Timeline.
   nlohmann::json tl = timeline_json(song, in, units[0].tag.substr(0, 1), gopt, units);
   tl["transition"] = transition;
+  tl["plant_feet"] = args.has("--plant-feet");
   tl["fps"] = dance.motion.fps;
   PageData page;
   page.title = fs::path(song).stem().string();

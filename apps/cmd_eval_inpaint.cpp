@@ -146,6 +146,8 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
       .option("--max-dances", "N", "real transitions of at most N expert dances (0: all; -1: none)", "0")
       .option("--contact-height", "MM", "a foot is in contact within this height of its floor level...", "40")
       .option("--contact-speed", "MM_S", "...and slower than this horizontally (docs/method.md §6)", "500")
+      .flag("--plant-feet", "plant the feet in every method's gaps by two-bone IK before scoring (motion/foot_plant.h)")
+      .option("--plant-speed", "MM_S", "with --plant-feet: a low ankle slower than this is planted", "1500")
       .option("--seed", "S", "seed of the feature extractor's training", "0")
       .option("--curves", "FILE", "write one ground-truth gap's joint-angle and root curves (truth, blend, nets) as JSON")
       .option("--curves-window", "K", "which window of the first CAPTURE --curves shows (0-based)", "10")
@@ -164,6 +166,12 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   motion::ContactOptions contact;
   contact.height_mm = args.get_double("--contact-height", 1, 1000);
   contact.speed_mm_s = args.get_double("--contact-speed", 1, 100000);
+  if (args.has("--plant-feet")) {
+    motion::FootPlantOptions plant;
+    plant.contact = contact;
+    plant.plant_speed_mm_s = args.get_double("--plant-speed", 1, 100000);
+    layout.plant = plant;
+  }
 
   // Held-out captures.
   std::vector<motion::Motion> held_out;
@@ -256,6 +264,8 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
                      {"segment_hop_frames", kSegmentHop},
                      {"contact_height_mm", contact.height_mm},
                      {"contact_speed_mm_s", contact.speed_mm_s},
+                     {"plant_feet", layout.plant.has_value()},
+                     {"plant_speed_mm_s", layout.plant ? layout.plant->plant_speed_mm_s : 0.0},
                      {"reference_segments", reference.count},
                      {"features", feat_path},
                      {"features_trained_on", feat.trained_on},
@@ -273,6 +283,7 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   auto cell = [](bool have, double v, int d) { return have ? num(v, d) : std::string("-"); };
   std::cout << "ground-truth gaps: " << gaps.windows << " windows of " << layout.window() << " frames, gap " << layout.gap
             << " (every " << layout.hop << " frames of " << args.positionals().size() << " held-out capture(s))\n";
+  if (layout.plant) std::cout << "both methods' gaps have their feet planted (--plant-feet)\n";
   print_row("", {"linear", "inpaint", "truth"});
   const bool n = gaps.has_nets;
   print_row("joint geodesic (deg)", {num(gaps.linear.joint_deg.mean(), 3), cell(n, gaps.inpaint.joint_deg.mean(), 3), "0"});

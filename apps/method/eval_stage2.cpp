@@ -292,6 +292,11 @@ void score_gap(const Motion& x, const Motion* truth, int gs, int W, const std::v
   for (int first : gap_segment_starts(gs, W)) segment_features(feat, x, first, &s->segments);
 }
 
+// The layout's foot planting over the gap [gs, gs + W) of x, if it asks for one.
+void plant_gap(const GapLayout& g, Motion& x, int gs, const std::vector<double>& ankle_floors) {
+  if (g.plant) motion::plant_feet(x, gs, gs + g.gap - 1, ankle_floors, *g.plant);
+}
+
 void finish_fid(MethodScores* s, const MotionFeatures& feat, const GaussianStats& reference) {
   if (s->segments.empty()) return;
   s->fid = frechet_distance(gaussian_stats(feat.encode(s->segments), feat.net->options.code), reference);
@@ -325,6 +330,11 @@ GapEvaluation evaluate_gaps(const std::vector<Motion>& held_out, const GapLayout
       for (Motion& w : inp) jobs.push_back({&w, 0});
       inpaint_gaps(at_w, g, jobs);
     }
+    if (g.plant) {
+      const std::vector<double> ankles = motion::ankle_floor_levels(m);
+      for (Motion& x : lin) plant_gap(g, x, gs, ankles);
+      for (Motion& x : inp) plant_gap(g, x, gs, ankles);
+    }
     for (size_t i = 0; i < truth.size(); ++i) {
       score_gap(truth[i], nullptr, gs, W, floors, contact, feat, &ev.truth);
       score_gap(lin[i], &truth[i], gs, W, floors, contact, feat, &ev.linear);
@@ -347,7 +357,7 @@ void add_stitched_dance(const motion::StitchedDance& dance, const std::vector<st
                         const GapLayout& g, InpaintModels* at_w, const MotionFeatures& feat,
                         const motion::ContactOptions& contact, TransitionEvaluation* ev, std::vector<float>* clip_segments) {
   const int W = g.gap;
-  const Motion& lin = dance.motion;
+  Motion lin = dance.motion;
   std::vector<int> gaps;
   for (const motion::TransitionWindow& tw : dance.transitions) {
     if (tags[static_cast<size_t>(tw.left_clip)] == tags[static_cast<size_t>(tw.right_clip)]) continue;
@@ -367,6 +377,13 @@ void add_stitched_dance(const motion::StitchedDance& dance, const std::vector<st
     inpaint_gaps(*at_w, g, jobs);
   }
   const std::vector<double> floors = motion::floor_levels(lin, contact);
+  if (g.plant) {
+    const std::vector<double> ankles = motion::ankle_floor_levels(lin);
+    for (int gs : gaps) {
+      if (at_w) plant_gap(g, inp, gs, ankles);
+      plant_gap(g, lin, gs, ankles);  // after the nets have read their input from it
+    }
+  }
   for (int gs : gaps) {
     score_gap(lin, nullptr, gs, W, floors, contact, feat, &ev->linear);
     if (at_w) score_gap(inp, nullptr, gs, W, floors, contact, feat, &ev->inpaint);

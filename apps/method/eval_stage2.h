@@ -14,12 +14,14 @@
 // J joints, C = 3·J channels per frame, K = 32 code.
 #pragma once
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "apps/method/choreography.h"
 #include "apps/method/stage2.h"
 #include "core/stats.h"
+#include "motion/foot_plant.h"
 #include "motion/motion_pack.h"
 #include "motion/motion_quality.h"
 #include "nn/motion_autoencoder.h"
@@ -30,6 +32,9 @@ namespace choreo::method {
 // start every `hop` frames.
 struct GapLayout {
   int gap = 64, context = 64, hop = 96;
+  // The clean-up every method's gaps get before they are scored (motion/foot_plant); none: the
+  // gaps as blended or inpainted.
+  std::optional<motion::FootPlantOptions> plant;
   int window() const { return gap + 2 * context; }
   int gap_start() const { return context; }  // within the window
 };

@@ -13,7 +13,8 @@ std::vector<bool> units_with_motion(const Vocabulary& vocab, const motion::Motio
 }
 
 motion::StitchedDance perform_units(const std::vector<GeneratedUnit>& units, const std::vector<double>& beats,
-                                    const motion::MotionPack& pack, InpaintModels* inpaint) {
+                                    const motion::MotionPack& pack, InpaintModels* inpaint,
+                                    const motion::FootPlantOptions* plant) {
   if (units.empty()) throw std::invalid_argument("perform_units: no units");
   std::vector<std::string> tags;
   for (const auto& u : units) tags.push_back(u.tag);
@@ -23,6 +24,12 @@ motion::StitchedDance perform_units(const std::vector<GeneratedUnit>& units, con
   std::vector<double> beat_times(beats.begin() + first, beats.begin() + last + 1);
   motion::StitchedDance dance = motion::stitch_dance(pack, tags, beat_times);
   if (inpaint && inpaint->loaded()) inpaint_transitions(dance, *inpaint);
+  if (plant) {
+    const std::vector<double> floors = motion::ankle_floor_levels(dance.motion);
+    for (const motion::TransitionWindow& tw : dance.transitions)
+      if (tw.gap_len > 0 && tw.gap_start >= 1 && tw.gap_start + tw.gap_len < dance.motion.frames())
+        motion::plant_feet(dance.motion, tw.gap_start, tw.gap_start + tw.gap_len - 1, floors, *plant);
+  }
   // A damaged clip or net can make NaNs; no output may carry them.
   const motion::Motion& m = dance.motion;
   for (int f = 0; f < m.frames(); ++f) {

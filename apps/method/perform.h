@@ -7,6 +7,7 @@
 #include "apps/method/choreography.h"
 #include "apps/method/stage1.h"
 #include "apps/method/stage2.h"
+#include "motion/foot_plant.h"
 #include "motion/motion_pack.h"
 #include "motion/stitch.h"
 
@@ -16,7 +17,9 @@ namespace choreo::method {
 std::vector<bool> units_with_motion(const Vocabulary& vocab, const motion::MotionPack& pack);
 
 // `units` as generated over `beats` (song times, s); `inpaint` null or not loaded: linear blending.
+// With `plant`, every transition then has its feet planted (motion/foot_plant.h).
 motion::StitchedDance perform_units(const std::vector<GeneratedUnit>& units, const std::vector<double>& beats,
-                                    const motion::MotionPack& pack, InpaintModels* inpaint);
+                                    const motion::MotionPack& pack, InpaintModels* inpaint,
+                                    const motion::FootPlantOptions* plant = nullptr);
 
 }  // namespace choreo::method

@@ -9,6 +9,7 @@
 
 #include "core/io.h"
 #include "motion/bvh.h"
+#include "motion/motion_quality.h"
 #include "tests/support/shared_data.h"
 
 namespace fs = std::filesystem;
@@ -69,6 +70,30 @@ TEST_CASE("dance: the same seed gives the same dance, another seed another", "[d
   CHECK(a == b);
   CHECK(choreo::read_file(dir + "/a/dance.bvh") == choreo::read_file(dir + "/b/dance.bvh"));
   CHECK(a != choreo::read_file(dir + "/c/timeline.json"));
+
+  // --plant-feet changes only the transitions, and their feet skate less.
+  REQUIRE(run_command(dance_cmd("'" + song() + "' --seed 3 --plant-feet -o " + dir + "/p")) == 0);
+  const auto tl = nlohmann::json::parse(a), tp = nlohmann::json::parse(choreo::read_file(dir + "/p/timeline.json"));
+  CHECK(tp["plant_feet"] == true);
+  CHECK(tl["plant_feet"] == false);
+  CHECK(tp["units"] == tl["units"]);
+  const choreo::motion::Motion ma = choreo::motion::read_bvh(dir + "/a/dance.bvh"), mp = choreo::motion::read_bvh(dir + "/p/dance.bvh");
+  REQUIRE(ma.frames() == mp.frames());
+  int changed = 0;
+  for (int f = 0; f < ma.frames(); ++f) {
+    bool same = true;
+    for (int j = 0; j < ma.joints() && same; ++j) same = ma.q(f, j).angularDistance(mp.q(f, j)) < 1e-3;
+    if (same) continue;
+    changed++;
+    int nearest = 1 << 30;  // a transition's gap is centred on the boundary between two units
+    for (const auto& u : tl["units"]) nearest = std::min(nearest, std::abs(f - u["first_frame"].get<int>()));
+    INFO("frame " << f);
+    CHECK(nearest <= 40);
+  }
+  CHECK(changed > 0);
+  const auto floors = choreo::motion::floor_levels(ma);
+  CHECK(choreo::motion::foot_skating(mp, 0, mp.frames() - 1, floors).mean() <
+        choreo::motion::foot_skating(ma, 0, ma.frames() - 1, floors).mean());
 }
 
 TEST_CASE("dance: bad input gives one clear error, a non-zero exit and no output", "[dance]") {
