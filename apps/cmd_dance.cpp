@@ -47,7 +47,8 @@ int run_dance(const std::vector<std::string>& argv) {
               "linear")
       .option("--inpaint", "PREFIX", "stage-2 weights PREFIX_joint/_root.safetensors (from choreo train-inpaint)",
               "<assets>/models/inpaint")
-      .flag("--plant-feet", "hold the feet still where a transition puts them on the floor (two-bone IK)")
+      .option("--feet", "KIND", "plant (hold each foot still where a transition puts it on the floor, by two-bone\n"
+              "      IK: motion/foot_plant.h) or free (the transitions as blended or inpainted)", "plant")
       .threads("2");
   add_generation_options(args);
   cli::add_activation_options(args);
@@ -59,6 +60,8 @@ int run_dance(const std::vector<std::string>& argv) {
   const std::string inpaint_prefix = resolve_asset(args.get("--inpaint"));
   const std::string transition = args.get("--transition");
   if (transition != "inpaint" && transition != "linear") throw cli::UsageError("--transition must be inpaint or linear");
+  const std::string feet = args.get("--feet");
+  if (feet != "plant" && feet != "free") throw cli::UsageError("--feet must be plant or free");
   std::vector<std::string> include, exclude;
   const GenerateOptions gopt = read_generation_options(args, &include, &exclude);
   if (!fs::exists(song)) throw std::runtime_error(song + ": no such file");
@@ -85,12 +88,12 @@ int run_dance(const std::vector<std::string>& argv) {
 
   const motion::FootPlantOptions plant;
   const motion::StitchedDance dance = perform_units(units, in.beats, pack, transition == "inpaint" ? &inpaint : nullptr,
-                                                    args.has("--plant-feet") ? &plant : nullptr);
+                                                    feet == "plant" ? &plant : nullptr);
 
   // Timeline.
   nlohmann::json tl = timeline_json(song, in, units[0].tag.substr(0, 1), gopt, units);
   tl["transition"] = transition;
-  tl["plant_feet"] = args.has("--plant-feet");
+  tl["feet"] = feet;
   tl["fps"] = dance.motion.fps;
   PageData page;
   page.title = fs::path(song).stem().string();

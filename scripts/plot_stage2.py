@@ -21,8 +21,11 @@ from training_log import read_log  # noqa: E402
 
 def plot_curves(rows, out):
     steps = [r["step"] for r in rows]
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), dpi=120, sharey=False)
-    for ax, key, title in zip(axes, ["joint", "root", "foot"], ["joint angle", "root position", "foot position"]):
+    panels = [("joint", "joint angle"), ("root", "root position"), ("foot", "foot position")]
+    if all("train_skate_ratio" in r for r in rows):  # logs written since the skating was scored
+        panels += [("skate", "foot skating"), ("jerk", "jerk")]
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.7 * len(panels), 3.4), dpi=120, sharey=False)
+    for ax, (key, title) in zip(axes, panels):
         ax.plot(steps, [r[f"train_{key}_ratio"] for r in rows], label="train windows")
         if any(f"val_{key}_ratio" in r for r in rows):
             ax.plot(steps, [r.get(f"val_{key}_ratio") for r in rows], label="validation capture")

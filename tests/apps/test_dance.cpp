@@ -71,13 +71,13 @@ TEST_CASE("dance: the same seed gives the same dance, another seed another", "[d
   CHECK(choreo::read_file(dir + "/a/dance.bvh") == choreo::read_file(dir + "/b/dance.bvh"));
   CHECK(a != choreo::read_file(dir + "/c/timeline.json"));
 
-  // --plant-feet changes only the transitions, and their feet skate less.
-  REQUIRE(run_command(dance_cmd("'" + song() + "' --seed 3 --plant-feet -o " + dir + "/p")) == 0);
-  const auto tl = nlohmann::json::parse(a), tp = nlohmann::json::parse(choreo::read_file(dir + "/p/timeline.json"));
-  CHECK(tp["plant_feet"] == true);
-  CHECK(tl["plant_feet"] == false);
+  // Planting the feet (the default) changes only the transitions, and their feet skate less.
+  REQUIRE(run_command(dance_cmd("'" + song() + "' --seed 3 --feet free -o " + dir + "/f")) == 0);
+  const auto tp = nlohmann::json::parse(a), tl = nlohmann::json::parse(choreo::read_file(dir + "/f/timeline.json"));
+  CHECK(tp["feet"] == "plant");
+  CHECK(tl["feet"] == "free");
   CHECK(tp["units"] == tl["units"]);
-  const choreo::motion::Motion ma = choreo::motion::read_bvh(dir + "/a/dance.bvh"), mp = choreo::motion::read_bvh(dir + "/p/dance.bvh");
+  const choreo::motion::Motion ma = choreo::motion::read_bvh(dir + "/f/dance.bvh"), mp = choreo::motion::read_bvh(dir + "/a/dance.bvh");
   REQUIRE(ma.frames() == mp.frames());
   int changed = 0;
   for (int f = 0; f < ma.frames(); ++f) {
@@ -113,6 +113,8 @@ TEST_CASE("dance: bad input gives one clear error, a non-zero exit and no output
   CHECK(run_command(dance_cmd("'" + song() + "' --style X -o " + dir + "/o3"), &log) == 2);
   CHECK((!log.empty() && log.back() == '\n'));  // a range check after parsing still ends its line
   CHECK(run_command(dance_cmd("'" + song() + "' --bogus"), &log) == 2);
+  CHECK(run_command(dance_cmd("'" + song() + "' --feet glued -o " + dir + "/o3"), &log) == 2);
+  CHECK(log.find("--feet") != std::string::npos);
   CHECK_FALSE(fs::exists(dir + "/o3"));
   // a missing model file is named
   CHECK(run_command(dance_cmd("'" + song() + "' --model " + dir + "/none.safetensors -o " + dir + "/o4"), &log) != 0);
