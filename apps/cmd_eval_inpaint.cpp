@@ -320,6 +320,7 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
     const BeatAlignment ba = dance_beat_alignment(args.get("--dance"), pack, &nets);
     out["beat_alignment"] = {{"dance", args.get("--dance")},
                              {"transition", ba.transition},
+                             {"feet", ba.feet},
                              {"dance_bas", ba.score},
                              {"shifted_grid_bas", ba.shifted_score},
                              {"chance_bas", ba.chance_score},

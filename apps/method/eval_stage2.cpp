@@ -460,7 +460,7 @@ namespace {
 struct DanceFolder {
   std::vector<GeneratedUnit> units;
   std::vector<double> beats;
-  std::string transition;
+  std::string transition, feet;
 };
 
 DanceFolder read_dance_folder(const std::string& dir) {
@@ -484,10 +484,12 @@ DanceFolder read_dance_folder(const std::string& dir) {
       d.units.push_back(g);
     }
     d.transition = tl.value("transition", std::string("linear"));
+    d.feet = tl.value("feet", std::string("free"));  // timelines from before planting have no key
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(tl_path + ": not a dance timeline (" + e.what() + ")");
   }
   if (d.units.empty()) throw std::runtime_error(tl_path + ": no units");
+  if (d.feet != "plant" && d.feet != "free") throw std::runtime_error(tl_path + ": 'feet' is '" + d.feet + "', not plant or free");
   int expect = d.units.front().first_beat;
   for (const GeneratedUnit& u : d.units) {
     if (u.first_beat != expect || u.beats < 1)
@@ -533,6 +535,7 @@ BeatAlignment dance_beat_alignment(const std::string& dir, const motion::MotionP
   if (!fs::exists(bvh_path)) throw std::runtime_error(bvh_path + ": no such file (not a `choreo dance` output folder?)");
   BeatAlignment r;
   r.transition = d.transition;
+  r.feet = d.feet;
   const int b0 = units.front().first_beat, b1 = units.back().first_beat + units.back().beats;
   const double from = beats[static_cast<size_t>(b0)], to = beats[static_cast<size_t>(b1)];
   std::vector<double> music(beats.begin() + b0, beats.begin() + b1 + 1), intervals;
@@ -561,7 +564,8 @@ BeatAlignment dance_beat_alignment(const std::string& dir, const motion::MotionP
   std::vector<double> shifted = beats;
   for (double& b : shifted) b += r.shift_s;
   InpaintModels* use = r.transition == "inpaint" && nets && nets->loaded() ? nets : nullptr;
-  const motion::StitchedDance control = perform_units(units, shifted, pack, use);
+  const motion::FootPlantOptions plant;  // performed as the dance was
+  const motion::StitchedDance control = perform_units(units, shifted, pack, use, r.feet == "plant" ? &plant : nullptr);
   const std::vector<double> kin_s = kinematic_beat_times(control.motion, from + r.shift_s, to + r.shift_s);
   r.shifted_kinematic_beats = static_cast<int>(kin_s.size());
   r.shifted_score = motion::beat_alignment_score(kin_s, beats);

@@ -151,7 +151,7 @@ struct BeatAlignment {
   double score = 0, shifted_score = 0, shift_s = 0;
   double chance_score = 0;  // the expected score of a kinematic beat placed uniformly at random in the span
   int kinematic_beats = 0, shifted_kinematic_beats = 0, music_beats = 0;
-  std::string transition;  // as the timeline says
+  std::string transition, feet;  // as the timeline says
 };
 BeatAlignment dance_beat_alignment(const std::string& dance_dir, const motion::MotionPack& pack, InpaintModels* nets);
 
