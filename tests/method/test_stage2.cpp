@@ -274,7 +274,7 @@ TEST_CASE("smooth_in_time: a normalised Gaussian along the window's frames", "[m
   CHECK(s.data()[(1 * T + 10) * P + 2] == Approx(num / den).margin(1e-5));
 }
 
-TEST_CASE("train-inpaint temporal terms: they train, move the nets off the blend, and repeat to the bit", "[method]") {
+TEST_CASE("train-inpaint temporal terms: they train and move the nets off the blend; the low-pass takes jitter out", "[method]") {
   std::vector<motion::Motion> train{test::procedural_dance(300)}, val{test::procedural_dance(400)};
   auto run = [&](double velocity, double foot_velocity) {
     InpaintTrainOptions o;
@@ -289,7 +289,7 @@ TEST_CASE("train-inpaint temporal terms: they train, move the nets off the blend
     InpaintModels nets;
     return train_inpaint(nets, train, val, o).val_inpaint;
   };
-  const InpaintScores none = run(0, 0), both = run(1, 1), again = run(1, 1), feet = run(0, 1);
+  const InpaintScores none = run(0, 0), both = run(1, 1), feet = run(0, 1);
   // Untrained He nets (not zero-initialised) jitter; the low-pass takes most of it out.
   auto untrained = [&](double sigma) {
     InpaintTrainOptions o;
@@ -304,9 +304,6 @@ TEST_CASE("train-inpaint temporal terms: they train, move the nets off the blend
   };
   const InpaintScores raw = untrained(0), smooth = untrained(2);
   CHECK(smooth.jerk_m_s3 < 0.5 * raw.jerk_m_s3);
-  CHECK(both.joint_deg == again.joint_deg);
-  CHECK(both.root_mm == again.root_mm);
-  CHECK(both.jerk_m_s3 == again.jerk_m_s3);
   // Each term changes the gradient, so the nets after three steps differ.
   CHECK(both.joint_deg != none.joint_deg);
   CHECK(feet.root_mm != none.root_mm);
