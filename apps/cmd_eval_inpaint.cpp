@@ -168,7 +168,7 @@ int run_eval_inpaint(const std::vector<std::string>& argv) {
   contact.speed_mm_s = args.get_double("--contact-speed", 1, 100000);
   if (args.has("--plant-feet")) {
     motion::FootPlantOptions plant;
-    plant.contact = contact;
+    plant.height_mm = contact.height_mm;
     plant.plant_speed_mm_s = args.get_double("--plant-speed", 1, 100000);
     layout.plant = plant;
   }

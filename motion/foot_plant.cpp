@@ -71,22 +71,23 @@ int plant_feet(Motion& m, int first, int last, const std::vector<double>& floor_
   const Skeleton& s = m.skeleton;
   const char* sides[2] = {"Left", "Right"};
   int held = 0;
-  // Every decision is taken on the motion as given (a copy), before any leg is moved.
-  const Motion given = m;
+  // Every decision is taken on the motion as given, before any leg is moved: its joint positions
+  // and global rotations over [first − 1, last + 1], computed once for both legs.
+  std::vector<std::vector<Vector3d>> P;
+  std::vector<std::vector<Quaterniond>> R;
+  for (int f = first - 1; f <= last + 1; ++f) P.push_back(forward_kinematics(m, f)), R.push_back(global_rotations(m, f));
+  auto frame = [&](int f) { return static_cast<size_t>(f - first + 1); };
   for (int k = 0; k < 2; ++k) {
     const std::string side = sides[k];
     const int thigh = s.find(side + "Thigh"), shank = s.find(side + "Shank"), foot = s.find(side + "Foot");
     if (thigh < 0 || shank < 0 || foot < 0)
       throw std::invalid_argument("plant_feet: the skeleton has no " + side + "Thigh/Shank/Foot chain");
-    auto ankle = [&](int f) { return forward_kinematics(given, f)[static_cast<size_t>(foot)]; };
-    auto rotation = [&](int f) { return global_rotations(given, f)[static_cast<size_t>(foot)]; };
+    auto at = [&](int f) -> const Vector3d& { return P[frame(f)][static_cast<size_t>(foot)]; };  // the ankle
+    auto rotation = [&](int f) -> const Quaterniond& { return R[frame(f)][static_cast<size_t>(foot)]; };
     auto horizontal = [](const Vector3d& a, const Vector3d& b) { return std::hypot(a.x() - b.x(), a.y() - b.y()); };
-    std::vector<Vector3d> A;  // ankles over [first − 1, last + 1]
-    for (int f = first - 1; f <= last + 1; ++f) A.push_back(ankle(f));
-    auto at = [&](int f) -> const Vector3d& { return A[static_cast<size_t>(f - first + 1)]; };
     std::vector<bool> planted;
     for (int f = first; f <= last; ++f)
-      planted.push_back(at(f).z() <= floor_mm[static_cast<size_t>(k)] + opt.contact.height_mm &&
+      planted.push_back(at(f).z() <= floor_mm[static_cast<size_t>(k)] + opt.height_mm &&
                         horizontal(at(f + 1), at(f - 1)) * 0.5 * m.fps <= opt.plant_speed_mm_s);
     std::vector<Run> runs;
     for (int f = first; f <= last;) {
@@ -99,7 +100,7 @@ int plant_feet(Motion& m, int first, int last, const std::vector<double>& floor_
       f = r.last + 1;
       if (r.last - r.first + 1 < opt.min_frames) continue;
       const bool at_start = r.first == first, at_end = r.last == last;
-      if (at_start && at_end && horizontal(at(first - 1), at(last + 1)) > opt.contact.height_mm) continue;
+      if (at_start && at_end && horizontal(at(first - 1), at(last + 1)) > opt.height_mm) continue;
       const int anchor = at_start ? first - 1 : at_end ? last + 1 : (r.first + r.last) / 2;
       r.ankle = at(anchor);
       r.rotation = rotation(anchor);

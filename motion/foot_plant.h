@@ -3,13 +3,13 @@
 // the leg. It is the classical remedy for foot skating after blending or inpainting.
 //
 // Algorithm, per leg (Thigh → Shank → Foot; the Toe rides on the Foot) over frames [first, last]:
-//   1. The foot is planted at frame f when its ankle is within contact.height_mm of its floor
+//   1. The foot is planted at frame f when its ankle is within height_mm of its floor
 //      level and moves slower than plant_speed_mm_s (central difference). Runs of planted frames
 //      shorter than min_frames are ignored.
 //   2. Each run gets one anchor: the ankle's horizontal position and the foot's global rotation at
 //      the frame next to the run outside [first, last] if the run touches that edge (so the
 //      stretch meets its context without a jump), else at the run's middle frame. A run that
-//      touches both edges is held only if the two edges' ankles agree within contact.height_mm
+//      touches both edges is held only if the two edges' ankles agree within height_mm
 //      horizontally (else the foot did travel).
 //   3. Frame by frame, the ankle's target is its own position moved toward the anchor (height
 //      unchanged) by a weight that is 1 inside the run and ramps to 0 over `ramp` frames on each
@@ -28,7 +28,7 @@
 namespace choreo::motion {
 
 struct FootPlantOptions {
-  ContactOptions contact;          // height_mm is the planting height; joints are not used
+  double height_mm = 40;           // an ankle within this height of its floor level is low (ContactOptions')
   double plant_speed_mm_s = 1500;  // ankle speed below which a low foot counts as planted
   int min_frames = 4;              // shorter runs are left alone
   int ramp = 6;                    // frames over which the hold fades in and out

@@ -444,11 +444,11 @@ Tensor smooth_in_time(const Tensor& y, double sigma) {
   if (sigma <= 0) return y;
   const index_t B = y.size(0), T = y.size(1), P = y.size(2);
   Tensor k = Tensor::empty({T, T});  // [s, t]: the weight of frame s in output frame t
+  std::vector<double> w(static_cast<size_t>(T));
   for (index_t t = 0; t < T; ++t) {
     double total = 0;
-    for (index_t u = 0; u < T; ++u) total += std::exp(-0.5 * double((t - u) * (t - u)) / (sigma * sigma));
-    for (index_t u = 0; u < T; ++u)
-      k.data()[u * T + t] = static_cast<real>(std::exp(-0.5 * double((t - u) * (t - u)) / (sigma * sigma)) / total);
+    for (index_t u = 0; u < T; ++u) total += w[static_cast<size_t>(u)] = std::exp(-0.5 * double((t - u) * (t - u)) / (sigma * sigma));
+    for (index_t u = 0; u < T; ++u) k.data()[u * T + t] = static_cast<real>(w[static_cast<size_t>(u)] / total);
   }
   Tensor x = reshape(transpose(y, 1, 2), Shape{B * P, T});                 // [B·P, T]
   return transpose(reshape(matmul(x, k), Shape{B, P, T}), 1, 2);           // [B, T, P]
