@@ -41,6 +41,9 @@ int run_train_inpaint(const std::vector<std::string>& given) {
       .option("--velocity-weight", "X", "weight of the L1 loss on both nets' frame-to-frame output differences", "0")
       .option("--foot-velocity-weight", "X", "weight of the foot-displacement loss through forward kinematics (cm/frame)", "0")
       .option("--residual-sigma", "F", "low-pass the nets' residual in time by a Gaussian of F frames (0: off)", "0")
+      .option("--root-model", "M", "the root sub-model: unet (trained) or ridge (fitted in closed form first)", "unet")
+      .option("--ridge-lambda", "X", "the ridge penalty on standardised features (auto: chosen by validation "
+              "across the training captures)", "auto")
       .option("--schedule", "S", "learning rate: constant or plateau (halve after --patience flat intervals)", "constant")
       .option("--patience", "N", "evaluation intervals without a 1% better training loss before the rate halves", "4")
       .option("--eval-every", "N", "steps between evaluations of the curves (0: none)", "0")
@@ -72,6 +75,8 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   opt.velocity_weight = args.get_double("--velocity-weight", 0, 1e6);
   opt.foot_velocity_weight = args.get_double("--foot-velocity-weight", 0, 1e6);
   opt.residual_sigma = args.get_double("--residual-sigma", 0, 32);
+  opt.root_model = args.get("--root-model");
+  if (args.get("--ridge-lambda") != "auto") opt.ridge_lambda = args.get_double("--ridge-lambda", 0, 1e6);
   opt.schedule = args.get("--schedule");
   opt.patience = args.get_int("--patience", 0, 1000000);
   opt.eval_every = args.get_int("--eval-every", 0, 10000000);

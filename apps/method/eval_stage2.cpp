@@ -240,7 +240,7 @@ GaussianStats reference_stats(const MotionFeatures& feat, const std::vector<Moti
 void inpaint_gaps(InpaintModels& nets, const GapLayout& g, const std::vector<GapJob>& jobs) {
   if (jobs.empty()) return;
   const index_t T = g.window(), Pj = nets.joint->options.params, N = static_cast<index_t>(jobs.size());
-  if (nets.joint->options.frames != T || nets.root->options.frames != T)
+  if (nets.joint->options.frames != T || (nets.root && nets.root->options.frames != T))
     throw std::invalid_argument("inpaint_gaps: the nets are not built for " + std::to_string(T) + "-frame windows");
   for (const GapJob& j : jobs)
     if (4 * (j.motion->joints() - 1) != Pj)

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "apps/method/progress.h"
+#include "apps/method/root_ridge.h"
 #include "core/autograd.h"
 #include "core/io.h"
 #include "core/ops.h"
@@ -103,10 +104,6 @@ void write_gap(Motion& m, int start, int gap_start, int gap_len, const float* jo
     m.root_pos[static_cast<size_t>(gap_start + i)] += err * (double(i + 1) / (gap_len + 1));
 }
 
-namespace {
-
-// Frames [start, start + T) of m as network features, with the gap [start + gs, + G) replaced by
-// its linear blend: the base the nets correct (and, with gap_input "blend", what they see).
 void blended_window(const Motion& m, int start, int T, int gs, int G, float* joint, float* root) {
   const int first = std::max(0, start), last = std::min(m.frames(), start + T);
   Motion w = m.slice(first, last - first);
@@ -114,6 +111,8 @@ void blended_window(const Motion& m, int start, int T, int gs, int G, float* joi
   if (g >= 1 && g + G < w.frames()) motion::blend_linear(w, g, G);
   motion_window(w, start - first, T, joint, root);
 }
+
+namespace {
 
 void check_gap_input(const std::string& mode, const std::string& where) {
   if (mode != "zeroed" && mode != "blend")
@@ -177,6 +176,9 @@ void run_inpaint_nets(InpaintModels& nets, index_t N, int gap_start, int gap, co
   const index_t T = first_net(nets).options.frames, Pj = inpaint_joint_params(nets);
   check_gap_input(nets.gap_input, "inpainting nets");
   const bool zero = nets.gap_input == "zeroed";
+  if (nets.root_ridge && root_ridge_gap(*nets.root_ridge) != gap)
+    throw std::runtime_error("the root ridge model was fitted for gaps of " + std::to_string(root_ridge_gap(*nets.root_ridge)) +
+                             " frames, not " + std::to_string(gap));
   constexpr index_t kBatch = 8;
   NoGradGuard ng;
   for (auto* n : {nets.joint.get(), nets.root.get(), nets.single.get()})
@@ -195,7 +197,12 @@ void run_inpaint_nets(InpaintModels& nets, index_t N, int gap_start, int gap, co
       add_base(slice(y, 2, Pj, Pj + 7), base_r, out_r, 7);
     } else {
       add_base(smooth_in_time(nets.joint->forward(ji), sigma), base_j, out_j, Pj);
-      add_base(smooth_in_time(nets.root->forward(ri), sigma), base_r, out_r, 7);
+      if (nets.root_ridge) {
+        std::copy(base_r + at * T * 7, base_r + (at + b) * T * 7, out_r + at * T * 7);
+        apply_root_ridge(*nets.root_ridge, b, out_r + at * T * 7);
+      } else {
+        add_base(smooth_in_time(nets.root->forward(ri), sigma), base_r, out_r, 7);
+      }
     }
   }
 }
@@ -208,6 +215,7 @@ InpaintModels nets_at_window(const InpaintModels& nets, int frames) {
   InpaintModels out;
   out.gap_input = nets.gap_input;
   out.residual_sigma = nets.residual_sigma;
+  out.root_ridge = nets.root_ridge;  // fixed to its window; run_inpaint_nets checks the gap
   auto copy = [&](const nn::InpaintNet& src) {
     nn::InpaintNetOptions o = src.options;
     o.frames = frames;
@@ -222,7 +230,7 @@ InpaintModels nets_at_window(const InpaintModels& nets, int frames) {
     out.single = copy(*nets.single);
   } else {
     out.joint = copy(*nets.joint);
-    out.root = copy(*nets.root);
+    if (nets.root) out.root = copy(*nets.root);
   }
   return out;
 }
@@ -544,6 +552,9 @@ void InpaintTrainOptions::validate() const {
   for (double w : {path_weight, foot_weight, velocity_weight, foot_velocity_weight})
     need(w >= 0 && std::isfinite(w), "loss weights must be finite and >= 0");
   need(schedule != "plateau" || eval_every > 0, "the plateau schedule needs an evaluation interval");
+  need(root_model == "unet" || root_model == "ridge", "root model must be unet or ridge");
+  need(root_model == "unet" || sub_models, "a ridge root needs the two sub-models");
+  need(std::isfinite(ridge_lambda) && ridge_lambda <= 1e6, "the ridge penalty must be finite (negative: chosen by validation)");
 }
 
 InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& train_in, const std::vector<Motion>& val,
@@ -554,22 +565,36 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
   if (opt.mirror)
     for (const Motion& m : train_in) mirrored.push_back(mirror_motion(m));
   std::vector<const Motion*> usable;
+  std::vector<int> capture_of;  // the training capture each usable motion is (or mirrors)
   long total_frames = 0;
   for (const std::vector<Motion>* set : {&train_in, static_cast<const std::vector<Motion>*>(&mirrored)})
-    for (const Motion& m : *set)
-      if (m.frames() >= T) usable.push_back(&m), total_frames += m.frames() - T + 1;
+    for (size_t i = 0; i < set->size(); ++i)
+      if ((*set)[i].frames() >= T)
+        usable.push_back(&(*set)[i]), capture_of.push_back(static_cast<int>(i)), total_frames += (*set)[i].frames() - T + 1;
   if (usable.empty()) throw std::runtime_error("train-inpaint: no training motion is " + std::to_string(T) + " frames long");
   const int Pj = joint_params(*usable[0]);
   Generator gen(opt.seed);
   if (!models.loaded()) {
     if (opt.sub_models) {
       models.joint = make_net(Pj, opt, T, gen);
-      models.root = make_net(7, opt, T, gen);
+      if (opt.root_model == "unet") models.root = make_net(7, opt, T, gen);
     } else {
       models.single = make_net(Pj + 7, opt, T, gen);
     }
     models.gap_input = opt.gap_input;
     models.residual_sigma = opt.residual_sigma;
+    if (opt.root_model == "ridge") {
+      // Fitted before the joint net trains (and again, to the same bytes, when a run resumes).
+      RootRidgeOptions ro;
+      ro.gap = G;
+      ro.lambda = opt.ridge_lambda;
+      RootRidgeFit fit = fit_root_ridge(usable, ro, capture_of);
+      for (const auto& [lambda, rms] : fit.cv_rms)
+        std::cerr << "root ridge: lambda " << lambda << ": validation root path " << rms << " cm (blend "
+                  << fit.cv_blend_rms << ")\n";
+      std::cerr << "root ridge: lambda " << fit.lambda << " on " << fit.windows << " windows\n";
+      models.root_ridge = fit.linear;
+    }
   }
   auto train_mode = [&] {
     for (auto* n : {models.joint.get(), models.root.get(), models.single.get()})
@@ -641,8 +666,8 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
     if (!log) throw std::runtime_error(opt.log_path + ": cannot write the training log");
   }
   const std::string config = models.single ? "{\"joint\": " + models.single->options.to_json() + "}"
-                                           : "{\"joint\": " + models.joint->options.to_json() +
-                                                 ", \"root\": " + models.root->options.to_json() + "}";
+                                           : "{\"joint\": " + models.joint->options.to_json() + ", \"root\": " +
+                                                 (models.root ? models.root->options.to_json() : "\"ridge\"") + "}";
   const motion::Skeleton skel = mean_skeleton(usable);
   Progress progress("train inpaint", opt.steps, rep.steps);
   if (ck.resume) progress.note("resuming " + ck.path + " at step " + std::to_string(rep.steps));
@@ -672,7 +697,13 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
       pr = add(slice(y, 2, Pj, Pj + 7), rb);
     } else {
       pj = add(smooth_in_time(models.joint->forward(ji), sigma), jb);
-      pr = add(smooth_in_time(models.root->forward(ri), sigma), rb);
+      if (models.root_ridge) {  // a fixed root: the losses through it train the joint net only
+        pr = Tensor::empty({B, T, 7});
+        std::copy(rl.begin(), rl.end(), pr.data());
+        apply_root_ridge(*models.root_ridge, B, pr.data());
+      } else {
+        pr = add(smooth_in_time(models.root->forward(ri), sigma), rb);
+      }
     }
     BatchLosses l = batch_losses(pj, jt, pr, rt, skel, opt);
     l.total.backward();

@@ -18,6 +18,7 @@
 #include "motion/skeleton.h"
 #include "motion/stitch.h"
 #include "nn/inpaint_net.h"
+#include "nn/layers.h"
 
 namespace choreo::method {
 
@@ -28,6 +29,9 @@ struct InpaintModels {
   // Table 3's ablation "without sub-models": one net over [T, P_j + 7] (joint and root parameters
   // side by side) instead of the pair; joint and root are then null. Not saved (an ablation).
   std::shared_ptr<nn::InpaintNet> single;
+  // The root sub-model fitted in closed form (root_ridge.h) in place of the root net: it corrects
+  // the blend of the root from the blended window's root features. Runs at its own gap only.
+  std::shared_ptr<nn::Linear> root_ridge;
   // What the nets see in the gap: "zeroed" (the paper's input) or "blend" (the linear blend they
   // correct). Either way they output a residual that is added to the blend.
   std::string gap_input = "zeroed";
@@ -35,7 +39,7 @@ struct InpaintModels {
   // as the nets output it). The U-Net's stride-2 transposed convolutions give every other frame
   // its own kernel, a frame-to-frame pattern that real motion does not have.
   double residual_sigma = 0;
-  bool loaded() const { return (joint && root) || single; }
+  bool loaded() const { return (joint && (root || root_ridge)) || single; }
 };
 
 // Fills [T, P_j] and [T, 7] (row-major) from frames [start, start + T) of m (clamped at the ends).
@@ -43,6 +47,9 @@ void motion_window(const motion::Motion& m, int start, float* joint, float* root
 // The same for a window of `frames` frames ([frames, P_j] and [frames, 7]): the nets are
 // convolutional in time, so they run at other gap lengths too.
 void motion_window(const motion::Motion& m, int start, int frames, float* joint, float* root);
+// Frames [start, start + T) of m as network features, with the gap [start + gs, + G) replaced by
+// its linear blend: the base the nets correct (and, with gap_input "blend", what they see).
+void blended_window(const motion::Motion& m, int start, int T, int gs, int G, float* joint, float* root);
 // Writes the gap frames [gap_start, gap_start + gap_len) of m from network outputs for the window at `start`.
 void write_gap(motion::Motion& m, int start, int gap_start, int gap_len, const float* joint, const float* root);
 
@@ -113,6 +120,11 @@ struct InpaintTrainOptions {
   // this term is also the contact term: it penalises a foot that slides while the truth's stands.
   double velocity_weight = 0, foot_velocity_weight = 0;
   double residual_sigma = 0;  // InpaintModels::residual_sigma of new nets (frames)
+  // The root sub-model: "unet" (trained with the joint net) or "ridge" (fitted in closed form
+  // before the joint net trains; root_ridge.h). ridge_lambda < 0: chosen by validation on the
+  // training captures.
+  std::string root_model = "unet";
+  double ridge_lambda = -1;
   // "constant" or "plateau": ReduceLROnPlateau (halve after `patience` evaluation intervals without
   // a 1 % better mean training loss; the run's log shows the rate). eval_every: steps between evaluations (0 = none); with a
   // log_path each writes one JSON line: train/val joint, root and foot errors as ratios to the blend.
