@@ -66,6 +66,34 @@ MatrixXd path_map(int G) {
   return p;
 }
 
+// [O, O]: the residual r [(G + 1)·7] kept to its `modes` slowest shapes over the gap. The root
+// path's deviation and each rotation component, as curves over the gap's G frames, are projected
+// onto the first `modes` sines sin(pi k (i + 1) / (G + 1)) (the DST-I basis: orthogonal on those
+// frames, zero at the frames before and after the gap); the displacements are then the steps of the
+// smoothed path. modes >= G keeps everything but the drift write_gap spreads anyway.
+MatrixXd smoother(int G, int modes) {
+  const int O = (G + 1) * 7, K = std::min(modes, G);
+  MatrixXd S(G, K);
+  for (int i = 0; i < G; ++i)
+    for (int k = 0; k < K; ++k) S(i, k) = std::sqrt(2.0 / (G + 1)) * std::sin(M_PI * (k + 1) * (i + 1) / (G + 1));
+  const MatrixXd keep = S * S.transpose();  // [G, G]
+  const MatrixXd P = path_map(G);           // [G·3, O]
+  MatrixXd Q = MatrixXd::Zero(O, O);
+  for (int c = 0; c < 3; ++c) {
+    MatrixXd path_c(G, O);  // the path's channel c from r
+    for (int i = 0; i < G; ++i) path_c.row(i) = P.row(i * 3 + c);
+    const MatrixXd smooth = keep * path_c;
+    for (int k = 0; k <= G; ++k) {  // displacement k = path(k) − path(k − 1), path(−1) = path(G) = 0
+      if (k < G) Q.row(k * 7 + c) += smooth.row(k);
+      if (k > 0) Q.row(k * 7 + c) -= smooth.row(k - 1);
+    }
+  }
+  for (int c = 3; c < 7; ++c)
+    for (int i = 0; i < G; ++i)
+      for (int j = 0; j < G; ++j) Q(i * 7 + c, j * 7 + c) = keep(i, j);
+  return Q;
+}
+
 // Sum over the windows in s of |P (r − W x − b)|², from the sums alone (M = P'P).
 double path_sse(const Sums& s, const MatrixXd& M, const MatrixXd& W, const VectorXd& b) {
   const MatrixXd sxx = s.sxx.selfadjointView<Eigen::Lower>();
@@ -124,6 +152,7 @@ RootRidgeFit fit_root_ridge(const std::vector<const motion::Motion*>& captures, 
   fit.lambda = opt.lambda;
   if (opt.lambda < 0) {
     const MatrixXd P = path_map(G), M = P.transpose() * P;
+    const MatrixXd Q = smoother(G, opt.modes);
     const MatrixXd W0 = MatrixXd::Zero(O, I);
     const VectorXd b0 = VectorXd::Zero(O);
     double blend = 0, best = INFINITY;
@@ -139,7 +168,7 @@ RootRidgeFit fit_root_ridge(const std::vector<const motion::Motion*>& captures, 
         MatrixXd W;
         VectorXd b;
         solve(rest, lambda, &W, &b);
-        sse += path_sse(folds[static_cast<size_t>(k)], M, W, b);
+        sse += path_sse(folds[static_cast<size_t>(k)], M, Q * W, Q * b);
       }
       const double rms = std::sqrt(sse / (all.n * G));
       fit.cv_rms.emplace_back(lambda, rms);
@@ -149,6 +178,9 @@ RootRidgeFit fit_root_ridge(const std::vector<const motion::Motion*>& captures, 
   MatrixXd W;
   VectorXd b;
   solve(all, fit.lambda, &W, &b);
+  const MatrixXd Q = smoother(G, opt.modes);
+  W = Q * W;
+  b = Q * b;
   Generator gen(0);
   fit.linear = std::make_shared<nn::Linear>(nn::LinearOptions(I, O), gen);
   for (int o = 0; o < O; ++o) {

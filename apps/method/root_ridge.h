@@ -19,9 +19,10 @@
 // training windows, solve (X'X / n + lambda I) w = X'y / n for the centred targets, and fold the
 // standardisation back into weight and bias. Because the prediction is linear in the targets,
 // fitting the feature residuals gives the same model as fitting the root path itself (positions
-// are a fixed linear map of displacements). lambda is chosen by leave-one-capture-out validation
-// on the training captures alone (the squared error of the gap's root path, in cm), from a fixed
-// grid; every sum runs in a fixed order in double, so the fit is the same at any thread count.
+// are a fixed linear map of displacements). The correction is then kept to its slowest shapes over
+// the gap (`modes`). lambda is chosen by 5-fold validation over whole training captures (capture
+// c in fold c mod 5; the squared error of the gap's root path, in cm), from a fixed grid; every
+// sum runs in a fixed order in double, so the fit is the same at any thread count.
 #pragma once
 #include <memory>
 #include <vector>
@@ -38,7 +39,12 @@ struct RootRidgeOptions {
   // validated across the training captures (4.10, 4.10, 4.13, 4.15 cm); the held-out capture 19
   // was not consulted.
   int context = 16;
-  double lambda = -1;    // < 0: chosen by leave-one-capture-out validation from lambda_grid()
+  double lambda = -1;    // < 0: chosen by validation across the training captures from lambda_grid()
+  // The correction keeps its `modes` slowest shapes over the gap (see root_ridge.cpp's smoother):
+  // a least-squares fit per frame leaves frame-to-frame noise that position errors barely see and
+  // jerk and foot skating do. >= gap: no smoothing. 8: chosen on validation capture 17 (modes 4,
+  // 8, 16, all: root error 27.2, 27.1, 27.1, 27.1 mm, jerk 177, 187, 233, 1054 m/s^3, the blend's 217).
+  int modes = 8;
   static std::vector<double> lambda_grid();
 };
 

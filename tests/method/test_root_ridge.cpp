@@ -88,6 +88,36 @@ TEST_CASE("root ridge: validation picks a penalty, and the fit follows a sway th
   const Tensor& w2 = again.linear->weight;
   CHECK(std::equal(w1.data(), w1.data() + w1.numel(), w2.data()));
 
+  // With two modes the correction's path over the gap is a sum of the first two sines, and its
+  // displacements add up to nothing (the path meets the frame after the gap on its own).
+  o.modes = 2;
+  const RootRidgeFit two = fit_root_ridge(train, o);
+  std::vector<float> bj(static_cast<size_t>(144 * 4 * (motions[6].joints() - 1))), br(144 * 7);
+  blended_window(motions[6], 100, 144, kGapStart, 16, bj.data(), br.data());
+  std::vector<float> corrected = br;
+  apply_root_ridge(*two.linear, 1, corrected.data());
+  for (int c = 0; c < 3; ++c) {
+    std::vector<double> path;
+    double p = 0, s11 = 0, s22 = 0, s1p = 0, s2p = 0;
+    for (int k = 0; k <= 16; ++k) {
+      p += double(corrected[static_cast<size_t>((kGapStart + k) * 7 + c)]) - br[static_cast<size_t>((kGapStart + k) * 7 + c)];
+      if (k < 16) path.push_back(p);
+    }
+    CHECK(std::abs(p) < 1e-4);
+    for (int i = 0; i < 16; ++i) {
+      const double a = std::sin(M_PI * (i + 1) / 17), b = std::sin(2 * M_PI * (i + 1) / 17);
+      s11 += a * a, s22 += b * b, s1p += a * path[static_cast<size_t>(i)], s2p += b * path[static_cast<size_t>(i)];
+    }
+    double off = 0, size = 0;
+    for (int i = 0; i < 16; ++i) {
+      const double fit2 = s1p / s11 * std::sin(M_PI * (i + 1) / 17) + s2p / s22 * std::sin(2 * M_PI * (i + 1) / 17);
+      off = std::max(off, std::abs(path[static_cast<size_t>(i)] - fit2));
+      size = std::max(size, std::abs(path[static_cast<size_t>(i)]));
+    }
+    CHECK(off <= 1e-3 * size + 1e-5);
+  }
+  o.modes = 8;
+
   o.context = 0;
   CHECK_THROWS_WITH(fit_root_ridge(train, o), Catch::Contains("context"));
   o.context = 8;
