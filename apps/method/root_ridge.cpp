@@ -1,8 +1,6 @@
 // See root_ridge.h.
 #include "apps/method/root_ridge.h"
 
-// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 double kernels.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <Eigen/Dense>
 #include <cmath>
 #include <iostream>
