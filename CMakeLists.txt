@@ -48,6 +48,8 @@ find_package(nlohmann_json 3.2 REQUIRED)
 find_package(kissfft CONFIG REQUIRED COMPONENTS SHARED float)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile>=1.1)
+# libsndfile's own MP3 decoder, called directly for its stereo-to-mono mixdown (audio/decode.cpp).
+pkg_check_modules(MPG123 REQUIRED IMPORTED_TARGET libmpg123>=1.25)
 if(CHOREO_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()

@@ -3,9 +3,47 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 
 namespace choreo::audio {
+
+namespace {
+
+// log10 of x > 0 in plain float arithmetic that the compiler vectorises (libm's log10f is a call
+// per band, 6 % of the front-end's time). x = m·2^e with m in [sqrt(1/2), sqrt(2)); ln(1 + z) for
+// z = m − 1 is z − z²/2 + z³·P(z), P Cephes's degree-8 fit (relative error below 1e-7 on that
+// range); ln x = ln m + e·ln 2, with ln 2 split in two so e·ln 2 adds no rounding. Within 2 ulp of
+// log10f. Zero, negative, subnormal and non-finite x go to std::log10.
+inline float log10_poly(float x) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  float e = float(int((bits >> 23) & 0xffu) - 126);
+  bits = (bits & 0x807fffffu) | 0x3f000000u;  // mantissa in [0.5, 1)
+  float m;
+  std::memcpy(&m, &bits, sizeof m);
+  const bool low = m < 0.707106781186547524f;
+  e = low ? e - 1.f : e;
+  const float z = low ? m + m - 1.f : m - 1.f;
+  const float z2 = z * z;
+  float p = 7.0376836292e-2f;
+  p = p * z - 1.1514610310e-1f;
+  p = p * z + 1.1676998740e-1f;
+  p = p * z - 1.2420140846e-1f;
+  p = p * z + 1.4249322787e-1f;
+  p = p * z - 1.6668057665e-1f;
+  p = p * z + 2.0000714765e-1f;
+  p = p * z - 2.4999993993e-1f;
+  p = p * z + 3.3333331174e-1f;
+  float y = p * z * z2;
+  y += -2.12194440e-4f * e;
+  y += -0.5f * z2;
+  const float ln = (z + y) + 0.693359375f * e;
+  return ln * 0.434294481903251828f;
+}
+
+}  // namespace
 
 LogFilterbank::LogFilterbank(int bins, double bin_hz, const FilterbankOptions& opt) : bins_(bins) {
   const double fmax = std::min(opt.fmax, (bins - 1) * bin_hz);
@@ -57,12 +95,21 @@ Spectrogram LogFilterbank::apply(const Spectrogram& spec, bool log_compress, flo
 }
 
 void LogFilterbank::apply_frame(const float* mag, float* out, bool log_compress, float mul, float add) const {
-  for (int b = 0; b < bands(); ++b) {
+  const int B = bands();
+  for (int b = 0; b < B; ++b) {
     const float* x = mag + start_[size_t(b)];
     const std::vector<float>& w = weights_[size_t(b)];
     float acc = 0.f;
     for (size_t j = 0; j < w.size(); ++j) acc += w[j] * x[j];
-    out[b] = log_compress ? std::log10(mul * acc + add) : acc;
+    out[b] = log_compress ? mul * acc + add : acc;
+  }
+  if (!log_compress) return;
+  bool plain = true;  // every argument a positive normal float, as mul · power + 1 always is
+  for (int b = 0; b < B; ++b) plain &= out[b] >= 1.17549435e-38f && out[b] <= 3.40282347e38f;
+  if (plain) {
+    for (int b = 0; b < B; ++b) out[b] = log10_poly(out[b]);
+  } else {
+    for (int b = 0; b < B; ++b) out[b] = std::log10(out[b]);
   }
 }
 

@@ -6,6 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libsndfile1-dev libkissfft-dev nlohmann-json3-dev catch2   # the design card
+  libmpg123-dev                                                            # libsndfile's MP3 decoder, for its mono mixdown
   clang libclang-rt-14-dev                                                 # libFuzzer targets
   python3 python3-torch python3-numpy libopenblas0-openmp                  # golden files, PyTorch parity and comparison
   python3-matplotlib                                                       # the figures in docs/

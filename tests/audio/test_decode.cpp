@@ -8,6 +8,8 @@
 #include <fstream>
 #include <iterator>
 
+#include <sndfile.h>
+
 #include "audio/decode.h"
 #include "audio/features.h"
 #include "tests/audio/synth.h"
@@ -155,6 +157,28 @@ TEST_CASE("bad input: a WAV or AIFF cut short of its header's length is truncate
   std::ofstream(dir + "/streamed.wav", std::ios::binary) << bytes;
   CHECK(error_of(dir + "/streamed.wav").empty());
   fs::remove_all(dir);
+}
+
+TEST_CASE("stereo MP3: mpg123's own mixdown gives libsndfile's stereo samples averaged, to float rounding (real data)") {
+  const std::string mp3 = choreo::test::shared_path("choreonet/music/W/5.mp3");
+  const Audio a = decode_audio(mp3);
+  SF_INFO si{};
+  SNDFILE* f = sf_open(mp3.c_str(), SFM_READ, &si);
+  REQUIRE(f);
+  REQUIRE(si.channels == 2);
+  std::vector<float> mean, block(2 * 65536);
+  for (sf_count_t got; (got = sf_readf_float(f, block.data(), 65536)) > 0;)
+    for (sf_count_t i = 0; i < got; ++i) mean.push_back(0.5f * (block[size_t(2 * i)] + block[size_t(2 * i + 1)]));
+  sf_close(f);
+  REQUIRE(a.samples.size() == mean.size());  // the same gapless trimming
+  double worst = 0, peak = 0;
+  for (size_t i = 0; i < mean.size(); ++i) {
+    worst = std::max(worst, double(std::fabs(a.samples[i] - mean[i])));
+    peak = std::max(peak, double(std::fabs(mean[i])));
+  }
+  CHECK(peak > 0.5);
+  CHECK(worst < 1e-5 * peak);
+  CHECK(worst > 0);  // it is mpg123's mixdown, not the average of its stereo output
 }
 
 TEST_CASE("bad input: truncated MP3 (real data)") {

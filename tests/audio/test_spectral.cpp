@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
 
 #include "audio/chroma.h"
@@ -99,6 +101,39 @@ TEST_CASE("filterbank: madmom's log bands, unique bins, triangles") {
   std::fill(ones.data.begin(), ones.data.end(), 1.f);
   const Spectrogram sums = nf.apply(ones, false);
   for (float v : sums.data) CHECK(v == Approx(1.0).epsilon(1e-4));
+}
+
+TEST_CASE("filterbank: the vectorised log10 compression is std::log10 of the linear bands, to 2 ulp") {
+  FilterbankOptions o;
+  o.bands_per_octave = 24;
+  const LogFilterbank fb(1024, 44100.0 / 2048, o);
+  std::vector<float> mag(1024), lin(size_t(fb.bands())), logged(size_t(fb.bands()));
+  std::uint64_t state = 7;
+  int worst_ulp = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    // Magnitudes over 12 decades, and a few all-zero frames (log10(1) = 0 exactly).
+    for (float& m : mag) {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      m = trial % 50 == 0 ? 0.f : std::pow(10.f, float(state >> 40) / float(1 << 24) * 12.f - 6.f);
+    }
+    const float mul = trial % 2 ? 1.f : 1000.f;
+    fb.apply_frame(mag.data(), lin.data(), false);
+    fb.apply_frame(mag.data(), logged.data(), true, mul, 1.f);
+    for (size_t b = 0; b < lin.size(); ++b) {
+      const float want = std::log10(mul * lin[b] + 1.f);
+      std::int32_t wi, gi;
+      std::memcpy(&wi, &want, 4);
+      std::memcpy(&gi, &logged[b], 4);
+      worst_ulp = std::max(worst_ulp, std::abs(wi - gi));
+      if (trial % 50 == 0) REQUIRE(logged[b] == 0.f);
+    }
+  }
+  CHECK(worst_ulp <= 2);
+  // Arguments that are not positive normal floats take std::log10's answers (add = 0 here).
+  std::fill(mag.begin(), mag.end(), 0.f);
+  fb.apply_frame(mag.data(), logged.data(), true, 1.f, 0.f);
+  CHECK(std::isinf(logged[0]));
+  CHECK(logged[0] < 0);
 }
 
 TEST_CASE("chroma: a pad's pitch classes are the three strongest bins (bin 0 = C)") {
