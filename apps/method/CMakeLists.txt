@@ -7,5 +7,10 @@ target_link_libraries(choreo_method PUBLIC choreo_nn choreo_audio choreo_motion)
 # GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels for the ridge fit's
 # double-precision products (after inlining, where a #pragma in the source no longer reaches).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/root_ridge.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/root_ridge.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
+# The fit is dense linear algebra in Eigen, which at -O0 (CI's sanitizer build) runs two orders of
+# magnitude slower: it takes the numeric libraries' flags (see the top-level CMakeLists.txt).
+if(CHOREO_NUMERIC_OPT)
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/root_ridge.cpp APPEND PROPERTY COMPILE_OPTIONS ${CHOREO_NUMERIC_OPT})
 endif()
