@@ -20,7 +20,8 @@ int run_train_inpaint(const std::vector<std::string>& given) {
                  "the capture named by --val is held out and scored against linear blending.");
   args.option("--data", "DIR", "the ChoreoNet data folder (with raw_c3d/)", "../shared/data/choreonet")
       .option("-o", "PREFIX", "writes PREFIX_joint.safetensors and PREFIX_root.safetensors", "inpaint")
-      .option("--steps", "N", "training steps", "300")
+      .option("--steps", "N", "training steps (0 with --root-model ridge: the fit alone, the joint net as initialised; "
+              "with --zero-init that is the blend's joints)", "300")
       .option("--batch", "N", "windows per step", "16")
       .option("--lr", "X", "Adam learning rate", "0.001")
       .option("--seed", "S", "seed of initialisation and window sampling", "0")
@@ -52,7 +53,7 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   app::add_checkpoint_options(args, "100");
   if (!args.parse(argv)) return 0;
   InpaintTrainOptions opt;
-  opt.steps = args.get_int("--steps", 1, 10000000);
+  opt.steps = args.get_int("--steps", 0, 10000000);
   opt.batch = args.get_int("--batch", 1, 4096);
   opt.lr = args.get_double("--lr", 1e-7, 10);
   opt.seed = static_cast<std::uint64_t>(args.get_int("--seed", 0, 2147483647));
@@ -76,6 +77,7 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   opt.foot_velocity_weight = args.get_double("--foot-velocity-weight", 0, 1e6);
   opt.residual_sigma = args.get_double("--residual-sigma", 0, 32);
   opt.root_model = args.get("--root-model");
+  if (opt.steps == 0 && opt.root_model != "ridge") throw cli::UsageError("--steps 0 trains nothing: only a ridge root is fitted without steps");
   if (args.get("--ridge-lambda") != "auto") opt.ridge_lambda = args.get_double("--ridge-lambda", 0, 1e6);
   opt.schedule = args.get("--schedule");
   opt.patience = args.get_int("--patience", 0, 1000000);

@@ -3,7 +3,6 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <iostream>
 #include <stdexcept>
 
 #include "apps/method/stage2.h"
@@ -44,7 +43,7 @@ void solve(const Sums& s, double lambda, MatrixXd* W, VectorXd* b) {
   MatrixXd cxx = s.sxx.selfadjointView<Eigen::Lower>();
   cxx = cxx / s.n - mx * mx.transpose();
   const MatrixXd cxr = s.sxr / s.n - mx * mr.transpose();
-  // Standardise: features that never vary (the context's first frame has no displacement) keep scale 1.
+  // Standardise; a feature that never varies keeps scale 1.
   VectorXd inv_sd(cxx.rows());
   for (Eigen::Index i = 0; i < cxx.rows(); ++i) inv_sd[i] = cxx(i, i) > 1e-12 ? 1 / std::sqrt(cxx(i, i)) : 1.0;
   MatrixXd a = inv_sd.asDiagonal() * cxx * inv_sd.asDiagonal();
@@ -54,8 +53,8 @@ void solve(const Sums& s, double lambda, MatrixXd* W, VectorXd* b) {
   *b = mr - *W * mx;
 }
 
-// [G·3, O]: the gap's root path (cm, as the features' displacements; relative to the straight line to the frame after the gap)
-// from the residual r [(G + 1)·7], as write_gap integrates it (stage2's path_matrix).
+// [G·3, O]: the gap's root path from the residual r [(G + 1)·7], as write_gap integrates it
+// (stage2's path_matrix): cm, relative to the straight line to the frame after the gap.
 MatrixXd path_map(int G) {
   MatrixXd p = MatrixXd::Zero(G * 3, (G + 1) * 7);
   for (int i = 0; i < G; ++i)
@@ -110,6 +109,7 @@ RootRidgeFit fit_root_ridge(const std::vector<const motion::Motion*>& captures, 
   const int G = opt.gap, gs = kGapStart, T = G + 2 * kGapStart, C = opt.context, I = (G + 2 * C) * 7, O = (G + 1) * 7;
   if (opt.stride < 1) throw std::invalid_argument("fit_root_ridge: stride must be >= 1");
   if (C < 1 || C > kGapStart) throw std::invalid_argument("fit_root_ridge: context must be 1 to 64 frames");
+  if (opt.modes < 1) throw std::invalid_argument("fit_root_ridge: at least one mode");
   if (!group.empty() && group.size() != captures.size()) throw std::invalid_argument("fit_root_ridge: one group per capture");
   std::vector<Sums> folds(kFolds, Sums(I, O));
   RootRidgeFit fit;

@@ -118,6 +118,9 @@ TEST_CASE("root ridge: validation picks a penalty, and the fit follows a sway th
   }
   o.modes = 8;
 
+  o.modes = 0;
+  CHECK_THROWS_WITH(fit_root_ridge(train, o), Catch::Contains("at least one mode"));
+  o.modes = 8;
   o.context = 0;
   CHECK_THROWS_WITH(fit_root_ridge(train, o), Catch::Contains("context"));
   o.context = 8;
@@ -160,6 +163,7 @@ TEST_CASE("train-inpaint with a ridge root: the root is fitted first, only the j
   o.gap = 16;
   o.zero_init = true;
   o.root_model = "ridge";
+  o.ridge_lambda = 1e-3;  // the validation of the penalty is the first case's
   InpaintModels models;
   const InpaintReport r = train_inpaint(models, train, val, o);
   REQUIRE(models.root_ridge);
@@ -167,6 +171,15 @@ TEST_CASE("train-inpaint with a ridge root: the root is fitted first, only the j
   CHECK(root_ridge_gap(*models.root_ridge) == 16);
   CHECK(r.val_inpaint.root_mm < 0.5 * r.val_linear.root_mm);
   CHECK_THROWS_WITH(evaluate_inpaint(models, val, 32), Catch::Contains("fitted for gaps of 16 frames, not 32"));
+
+  // No steps: the fit alone, the zero-initialised joint net giving the blend's joints.
+  o.steps = 0;
+  InpaintModels fit_only;
+  const InpaintReport f = train_inpaint(fit_only, train, val, o);
+  CHECK(f.steps == 0);
+  CHECK(f.val_inpaint.joint_deg == Approx(f.val_linear.joint_deg).epsilon(1e-6));  // to float storage
+  CHECK(f.val_inpaint.root_mm == r.val_inpaint.root_mm);  // the same fit as with steps
+  o.steps = 2;
 
   o.sub_models = false;
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("a ridge root needs the two sub-models"));
