@@ -119,7 +119,7 @@ struct Mpg123 {
 
 // Decodes a stereo MP3 to mono with mpg123's mixdown, appending to `out`. mpg123 mixes the two
 // channels' spectra before its synthesis filterbank, which then runs once instead of twice: about
-// a fifth less decoding time than libsndfile's stereo output mixed afterwards, with the same
+// a sixth less decoding time than libsndfile's stereo output mixed afterwards, with the same
 // samples to float rounding (both are the mean of the channels; the same gapless trimming, so
 // the same length). Returns false if mpg123 will not give mono float at `rate` (the caller then
 // decodes through libsndfile); sets *error to mpg123's message if the stream breaks off.

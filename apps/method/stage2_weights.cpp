@@ -21,7 +21,7 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   meta_j["options"] = models.joint->options.to_json();
   meta_r["part"] = "root";
   if (models.root_ridge) {
-    meta_r["root_model"] = "ridge";  // a Linear((G + 128)·7, (G + 1)·7): root_ridge.h
+    meta_r["root_model"] = "ridge";  // a Linear((G + 2C)·7, (G + 1)·7): root_ridge.h
   } else {
     meta_r["options"] = models.root->options.to_json();
   }

@@ -187,3 +187,34 @@ TEST_CASE("train-inpaint with a ridge root: the root is fitted first, only the j
   o.root_model = "spline";
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("root model must be unet or ridge"));
 }
+
+TEST_CASE("train-inpaint with a ridge root resumes to the bytes of an unbroken run", "[method]") {
+  namespace fs = std::filesystem;
+  std::vector<motion::Motion> train, val;
+  for (int k = 0; k < 5; ++k) train.push_back(swaying_dance(k, 400));
+  InpaintTrainOptions o;
+  o.steps = 4;
+  o.batch = 2;
+  o.gap = 16;
+  o.zero_init = true;
+  o.root_model = "ridge";
+  o.ridge_lambda = 1e-3;
+  const std::string dir = (fs::temp_directory_path() / "choreo_test_ridge_resume").string();
+  fs::create_directories(dir);
+  o.checkpoint.path = dir + "/run.ckpt";
+  o.checkpoint.every = 2;  // the run leaves its step-2 checkpoint
+  InpaintModels whole;
+  train_inpaint(whole, train, val, o);
+  o.checkpoint.resume = true;
+  InpaintModels resumed;  // everything from the checkpoint and a fresh fit of the root
+  train_inpaint(resumed, train, val, o);
+  REQUIRE(resumed.root_ridge);
+  for (const auto& [a, b] : {std::pair<nn::Module*, nn::Module*>{whole.joint.get(), resumed.joint.get()},
+                             {whole.root_ridge.get(), resumed.root_ridge.get()}}) {
+    const auto pa = a->named_parameters(), pb = b->named_parameters();
+    REQUIRE(pa.size() == pb.size());
+    for (size_t k = 0; k < pa.size(); ++k)
+      CHECK(std::equal(pa[k].second.data(), pa[k].second.data() + pa[k].second.numel(), pb[k].second.data()));
+  }
+  fs::remove_all(dir);
+}
