@@ -45,6 +45,10 @@ int run_train_inpaint(const std::vector<std::string>& given) {
       .option("--root-model", "M", "the root sub-model: unet (trained) or ridge (fitted in closed form first)", "unet")
       .option("--ridge-lambda", "X", "the ridge penalty on standardised features (auto: chosen by validation "
               "across the training captures)", "auto")
+      .option("--ridge-context", "C", "context frames each side of the gap that the ridge root reads (1-64)",
+              std::to_string(RootRidgeOptions{}.context))
+      .option("--ridge-modes", "K", "the ridge root's correction keeps its K slowest sine shapes over the gap",
+              std::to_string(RootRidgeOptions{}.modes))
       .option("--schedule", "S", "learning rate: constant or plateau (halve after --patience flat intervals)", "constant")
       .option("--patience", "N", "evaluation intervals without a 1% better training loss before the rate halves", "4")
       .option("--eval-every", "N", "steps between evaluations of the curves (0: none)", "0")
@@ -79,6 +83,8 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   opt.root_model = args.get("--root-model");
   if (opt.steps == 0 && opt.root_model != "ridge") throw cli::UsageError("--steps 0 trains nothing: only a ridge root is fitted without steps");
   if (args.get("--ridge-lambda") != "auto") opt.ridge_lambda = args.get_double("--ridge-lambda", 0, 1e6);
+  opt.ridge_context = args.get_int("--ridge-context", 1, 64);
+  opt.ridge_modes = args.get_int("--ridge-modes", 1, 100000);
   opt.schedule = args.get("--schedule");
   opt.patience = args.get_int("--patience", 0, 1000000);
   opt.eval_every = args.get_int("--eval-every", 0, 10000000);

@@ -11,7 +11,6 @@
 #include <stdexcept>
 
 #include "apps/method/progress.h"
-#include "apps/method/root_ridge.h"
 #include "core/autograd.h"
 #include "core/io.h"
 #include "core/ops.h"
@@ -555,6 +554,8 @@ void InpaintTrainOptions::validate() const {
   need(root_model == "unet" || root_model == "ridge", "root model must be unet or ridge");
   need(root_model == "unet" || sub_models, "a ridge root needs the two sub-models");
   need(std::isfinite(ridge_lambda) && ridge_lambda <= 1e6, "the ridge penalty must be finite (negative: chosen by validation)");
+  need(ridge_context >= 1 && ridge_context <= kGapStart, "the ridge context must be 1 to 64 frames");
+  need(ridge_modes >= 1, "the ridge modes must be at least 1");
 }
 
 InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& train_in, const std::vector<Motion>& val,
@@ -588,6 +589,8 @@ InpaintReport train_inpaint(InpaintModels& models, const std::vector<Motion>& tr
       RootRidgeOptions ro;
       ro.gap = G;
       ro.lambda = opt.ridge_lambda;
+      ro.context = opt.ridge_context;
+      ro.modes = opt.ridge_modes;
       RootRidgeFit fit = fit_root_ridge(usable, ro, capture_of);
       for (const auto& [lambda, rms] : fit.cv_rms)
         std::cerr << "root ridge: lambda " << lambda << ": validation root path " << rms << " cm (blend "

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "apps/method/resumable.h"
+#include "apps/method/root_ridge.h"
 #include "motion/skeleton.h"
 #include "motion/stitch.h"
 #include "nn/inpaint_net.h"
@@ -122,9 +123,10 @@ struct InpaintTrainOptions {
   double residual_sigma = 0;  // InpaintModels::residual_sigma of new nets (frames)
   // The root sub-model: "unet" (trained with the joint net) or "ridge" (fitted in closed form
   // before the joint net trains; root_ridge.h). ridge_lambda < 0: chosen by validation on the
-  // training captures.
+  // training captures; ridge_context and ridge_modes: RootRidgeOptions' context and modes.
   std::string root_model = "unet";
   double ridge_lambda = -1;
+  int ridge_context = RootRidgeOptions{}.context, ridge_modes = RootRidgeOptions{}.modes;  // root_ridge.h
   // "constant" or "plateau": ReduceLROnPlateau (halve after `patience` evaluation intervals without
   // a 1 % better mean training loss; the run's log shows the rate). eval_every: steps between evaluations (0 = none); with a
   // log_path each writes one JSON line: train/val joint, root and foot errors as ratios to the blend.

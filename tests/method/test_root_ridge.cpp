@@ -45,6 +45,19 @@ std::pair<double, double> gap_root_errors(nn::Linear& ridge, const motion::Motio
   return {e_lin, e_pred};
 }
 
+// train-inpaint options for a short ridge-root run on 16-frame gaps (the penalty fixed: the
+// validation of the penalty is the first case's).
+InpaintTrainOptions ridge_run(int steps) {
+  InpaintTrainOptions o;
+  o.steps = steps;
+  o.batch = 2;
+  o.gap = 16;
+  o.zero_init = true;
+  o.root_model = "ridge";
+  o.ridge_lambda = 1e-3;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE("root ridge: validation picks a penalty, and the fit follows a sway the blend cuts through", "[method]") {
@@ -157,13 +170,7 @@ TEST_CASE("train-inpaint with a ridge root: the root is fitted first, only the j
   std::vector<motion::Motion> train, val;
   for (int k = 0; k < 5; ++k) train.push_back(swaying_dance(k, 400));
   val.push_back(swaying_dance(6, 400));
-  InpaintTrainOptions o;
-  o.steps = 2;
-  o.batch = 2;
-  o.gap = 16;
-  o.zero_init = true;
-  o.root_model = "ridge";
-  o.ridge_lambda = 1e-3;  // the validation of the penalty is the first case's
+  InpaintTrainOptions o = ridge_run(2);
   InpaintModels models;
   const InpaintReport r = train_inpaint(models, train, val, o);
   REQUIRE(models.root_ridge);
@@ -186,19 +193,19 @@ TEST_CASE("train-inpaint with a ridge root: the root is fitted first, only the j
   o.sub_models = true;
   o.root_model = "spline";
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("root model must be unet or ridge"));
+  o.root_model = "ridge";
+  o.ridge_context = 65;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ridge context must be 1 to 64 frames"));
+  o.ridge_context = 16;
+  o.ridge_modes = 0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ridge modes must be at least 1"));
 }
 
 TEST_CASE("train-inpaint with a ridge root resumes to the bytes of an unbroken run", "[method]") {
   namespace fs = std::filesystem;
   std::vector<motion::Motion> train, val;
   for (int k = 0; k < 5; ++k) train.push_back(swaying_dance(k, 400));
-  InpaintTrainOptions o;
-  o.steps = 4;
-  o.batch = 2;
-  o.gap = 16;
-  o.zero_init = true;
-  o.root_model = "ridge";
-  o.ridge_lambda = 1e-3;
+  InpaintTrainOptions o = ridge_run(4);
   const std::string dir = (fs::temp_directory_path() / "choreo_test_ridge_resume").string();
   fs::create_directories(dir);
   o.checkpoint.path = dir + "/run.ckpt";
