@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "audio/fixed_order_dot.h"
 #include "audio/kaiser.h"
 
 namespace choreo::audio {
@@ -30,16 +31,7 @@ std::vector<float> decimate(const std::vector<float>& x, int rate, int factor, d
     const long c = m * factor;
     float acc = 0.f;
     if (c - half >= 0 && c + half < n) {
-      // Eight running sums, one per lane, added in a fixed order at the end: a float sum the
-      // compiler may vectorise without reordering anything (a single accumulator it may not).
-      const float* s = &x[size_t(c - half)];
-      const int taps = 2 * half + 1;
-      float lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-      int k = 0;
-      for (; k + 8 <= taps; k += 8)
-        for (int l = 0; l < 8; ++l) lane[l] += h[size_t(k + l)] * s[k + l];
-      for (; k < taps; ++k) lane[k & 7] += h[size_t(k)] * s[k];
-      acc = ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7]));
+      acc = fixed_order_dot(h.data(), &x[size_t(c - half)], h.size());
     } else {
       for (int k = -half; k <= half; ++k) {
         const long i = c + k;

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "audio/fixed_order_dot.h"
+
 namespace choreo::audio {
 
 namespace {
@@ -99,18 +101,7 @@ void LogFilterbank::apply_frame(const float* mag, float* out, bool log_compress,
   for (int b = 0; b < B; ++b) {
     const float* x = mag + start_[size_t(b)];
     const std::vector<float>& w = weights_[size_t(b)];
-    const size_t n = w.size();
-    float acc = 0.f;
-    if (n < 16) {
-      for (size_t j = 0; j < n; ++j) acc += w[j] * x[j];
-    } else {  // eight running sums added in a fixed order: vectorisable without reordering a sum
-      float lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-      size_t j = 0;
-      for (; j + 8 <= n; j += 8)
-        for (size_t l = 0; l < 8; ++l) lane[l] += w[j + l] * x[j + l];
-      for (; j < n; ++j) lane[j & 7] += w[j] * x[j];
-      acc = ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7]));
-    }
+    const float acc = fixed_order_dot(w.data(), x, w.size());
     out[b] = log_compress ? mul * acc + add : acc;
   }
   if (!log_compress) return;

@@ -54,12 +54,12 @@ void solve(const Sums& s, double lambda, MatrixXd* W, VectorXd* b) {
 }
 
 // [G·3, O]: the gap's root path from the residual r [(G + 1)·7], as write_gap integrates it
-// (stage2's path_matrix): cm, relative to the straight line to the frame after the gap.
+// (gap_path_weight): cm, relative to the straight line to the frame after the gap.
 MatrixXd path_map(int G) {
   MatrixXd p = MatrixXd::Zero(G * 3, (G + 1) * 7);
   for (int i = 0; i < G; ++i)
     for (int k = 0; k <= G; ++k)
-      for (int c = 0; c < 3; ++c) p(i * 3 + c, k * 7 + c) = (k <= i ? 1.0 : 0.0) - double(i + 1) / (G + 1);
+      for (int c = 0; c < 3; ++c) p(i * 3 + c, k * 7 + c) = gap_path_weight(i, k, G);
   return p;
 }
 
@@ -148,9 +148,9 @@ RootRidgeFit fit_root_ridge(const std::vector<const motion::Motion*>& captures, 
   Sums all(I, O);
   for (const Sums& f : folds) all += f;
   fit.lambda = opt.lambda;
+  const MatrixXd Q = smoother(G, opt.modes);  // [O, O], applied to every fit's output
   if (opt.lambda < 0) {
     const MatrixXd P = path_map(G), M = P.transpose() * P;
-    const MatrixXd Q = smoother(G, opt.modes);
     const MatrixXd W0 = MatrixXd::Zero(O, I);
     const VectorXd b0 = VectorXd::Zero(O);
     double blend = 0, best = INFINITY;
@@ -176,7 +176,6 @@ RootRidgeFit fit_root_ridge(const std::vector<const motion::Motion*>& captures, 
   MatrixXd W;
   VectorXd b;
   solve(all, fit.lambda, &W, &b);
-  const MatrixXd Q = smoother(G, opt.modes);
   W = Q * W;
   b = Q * b;
   Generator gen(0);

@@ -1,6 +1,6 @@
-// The root sub-model fitted in closed form: ridge regression from a window's root features near its gap to the
-// correction of its gap's root path and rotation over the linear blend. One nn::Linear (PyTorch's
-// `weight` [O, I], `bias` [O]), so the file it is saved to loads in PyTorch as a Linear layer.
+// The root sub-model fitted in closed form: ridge regression from a window's root features near
+// its gap to the correction of the gap's root path and rotation over the linear blend. One
+// nn::Linear (PyTorch's `weight` [O, I], `bias` [O]), so its file loads in PyTorch as a Linear.
 //
 // Dims: T = G + 128 window frames, gap at window frames [64, 64 + G), C context frames read on
 // each side of it (C <= 64), I = (G + 2C)·7;
@@ -52,8 +52,8 @@ struct RootRidgeFit {
   std::shared_ptr<nn::Linear> linear;
   double lambda = 0;
   long windows = 0;
-  // Leave-one-capture-out root-path RMS (cm per gap frame) for each lambda tried (empty when fixed),
-  // and the linear blend's on the same windows.
+  // The 5-fold validation's root-path RMS (cm per gap frame) for each lambda tried (empty when
+  // fixed), and the linear blend's on the same windows.
   std::vector<std::pair<double, double>> cv_rms;
   double cv_blend_rms = 0;
 };

@@ -413,7 +413,7 @@ Tensor path_matrix(int G) {
   Tensor a = Tensor::zeros({G + 1, G});  // [k, i]
   for (int i = 0; i < G; ++i)
     for (int k = 0; k <= G; ++k)
-      a.data()[k * G + i] = static_cast<real>((k <= i ? 1.0 : 0.0) - double(i + 1) / (G + 1));
+      a.data()[k * G + i] = static_cast<real>(gap_path_weight(i, k, G));
   return a;
 }
 

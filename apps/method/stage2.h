@@ -86,6 +86,10 @@ motion::Motion mirror_motion(const motion::Motion& m);
 //   gap_feet: joint [B, T, P_j] and root [B, T, 7] -> [B, G, 4, 3] the positions (cm, same frame)
 //     of LeftFoot, RightFoot, LeftToe and RightToe by forward kinematics on skeleton s.
 Tensor gap_root_path(const Tensor& root, int gap_start, int gap);
+// The weight of displacement k (window frame gap_start + k, k = 0 .. G) in the gap's root position i
+// (i = 0 .. G − 1) as write_gap writes it: integrate, then spread the miss at the frame after the
+// gap. The one definition of that map, for gap_root_path and for the ridge root's fit.
+inline double gap_path_weight(int i, int k, int G) { return (k <= i ? 1.0 : 0.0) - double(i + 1) / (G + 1); }
 // y [B, T, P] low-passed along T: out[b, t] = sum_s w(t − s) y[b, s] / sum_s w(t − s) over the
 // window's frames, w a Gaussian of `sigma` frames (sigma 0: y itself). Differentiable.
 Tensor smooth_in_time(const Tensor& y, double sigma);
