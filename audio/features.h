@@ -23,15 +23,22 @@ constexpr int kFeatureFps = 100;
 constexpr int kChromaFps = 10;
 constexpr int kModelChannels = 14;
 
-// The tracker as the pipeline runs it: madmom's DBN plus a weak log-normal tempo prior (one
-// octave wide, weight 0.3 per frame) centred on the song's own dominant tempo (tempo_estimate.h;
-// 90 bpm if that is undefined). The weight-free activation needs it to pick the beat level on real
-// music and to keep it through the song (see docs/audio.md for the table with and without it).
+// Bumped whenever the front-end's output changes for the same audio (a tracker setting, a filter's
+// summation order), so a feature cache written by an older build is recomputed, never reused.
+inline constexpr int kFeaturePipelineVersion = 2;
+
+// The tracker as the pipeline runs it: madmom's DBN with a stiffer tempo-change penalty (lambda =
+// 400 against madmom's 100) plus a weak log-normal tempo prior (one octave wide, weight 0.3 per
+// frame) centred on the song's own dominant tempo (tempo_estimate.h; 90 bpm if that is undefined).
+// The weight-free activation needs both: the prior to pick the beat level on real music, the
+// stiffer penalty to keep it (and the phase) through sections where the flux peaks on syncopations;
+// docs/audio.md has the tables and the leave-one-out figure.
 inline DbnBeatOptions pipeline_dbn_options() {
   DbnBeatOptions o;
   o.prior_bpm = 90.0;
   o.prior_octaves = 1.0;
   o.prior_weight = 0.3;
+  o.transition_lambda = 400.0;
   return o;
 }
 

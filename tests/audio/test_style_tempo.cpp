@@ -73,9 +73,11 @@ TEST_CASE("style tempo: every dance's range is narrower than an octave and holds
   CHECK_THROWS(use_style_tempo(bad, "waltz"));
 }
 
-TEST_CASE("style tempo: a waltz the plain tracker doubles is tracked at the experts' level in the dances' range "
-          "(real data)", "[audio]") {
-  // W/24: 172.9 bpm at 55-215 bpm, where the experts count 87.2; no dance here is counted above 150.
+TEST_CASE("style tempo: a waltz that madmom's tempo-change penalty doubles is tracked at the experts' level in the "
+          "dances' range and with the pipeline's stiffer penalty (real data)", "[audio]") {
+  // W/24: with madmom's lambda = 100 the tracker reads 172.9 bpm at 55-215 bpm, where the experts
+  // count 87.2; no dance here is counted above 150. The pipeline's lambda = 400 keeps the level
+  // even at 55-215 bpm.
   const std::string mp3 = choreo::test::shared_path("choreonet/music/W/24.mp3");
   const auto songs = read_grid_dances(choreo::test::shared_path("choreonet"));
   GridDance w24;
@@ -83,13 +85,20 @@ TEST_CASE("style tempo: a waltz the plain tracker doubles is tracked at the expe
     if (d.style == "W" && d.id == 24) w24 = d;
   REQUIRE(w24.bpm() > 0);
   const Audio a = load_audio(mp3);
-  FeatureOptions plain, dances;
+  FeatureOptions madmom_penalty, dances, pipeline;
+  REQUIRE(pipeline.dbn.transition_lambda == 400.0);
+  madmom_penalty.dbn.transition_lambda = 100.0;
+  dances.dbn.transition_lambda = 100.0;
   use_style_tempo(dances.dbn, "auto");
-  const double plain_bpm = tempo_in_span(extract_features(a.samples, plain).beats, w24.start_s, w24.end_s);
-  const double dance_bpm = tempo_in_span(extract_features(a.samples, dances).beats, w24.start_s, w24.end_s);
-  INFO("grid " << w24.bpm() << ", tracked " << plain_bpm << " at 55-215 bpm, " << dance_bpm << " in the dances' range");
+  auto tracked = [&](const FeatureOptions& o) {
+    return tempo_in_span(extract_features(a.samples, o).beats, w24.start_s, w24.end_s);
+  };
+  const double plain_bpm = tracked(madmom_penalty), dance_bpm = tracked(dances), pipeline_bpm = tracked(pipeline);
+  INFO("grid " << w24.bpm() << ", tracked with lambda 100: " << plain_bpm << " at 55-215 bpm, " << dance_bpm
+               << " in the dances' range; with lambda 400 at 55-215 bpm: " << pipeline_bpm);
   CHECK(classify_tempo(plain_bpm, w24.bpm()) == TempoVerdict::double_tempo);
   CHECK(classify_tempo(dance_bpm, w24.bpm()) == TempoVerdict::match);
+  CHECK(classify_tempo(pipeline_bpm, w24.bpm()) == TempoVerdict::match);
 }
 
 TEST_CASE("style tempo: the experts' grid of every dataset song that counts lies in its dance's range (real data)",
