@@ -33,7 +33,7 @@ std::string song_cache_key(const std::string& path) {
   const auto size = fs::file_size(path, ec);
   const auto mtime = fs::last_write_time(path, ec).time_since_epoch().count();
   std::ostringstream k;
-  k << fs::absolute(path).string() << '|' << size << '|' << mtime;
+  k << fs::absolute(path).string() << '|' << size << '|' << mtime << "|features v" << audio::kFeaturePipelineVersion;
   return k.str();
 }
 

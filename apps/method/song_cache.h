@@ -10,7 +10,8 @@
 
 namespace choreo::method {
 
-// "<absolute path>|<size>|<mtime>" of the song as it is now.
+// "<absolute path>|<size>|<mtime>|features v<N>" of the song as it is now, N the front-end's
+// kFeaturePipelineVersion (an entry from a build whose features differ is not reused).
 std::string song_cache_key(const std::string& song_path);
 
 // The cached input, or nullopt if the entry belongs to another key (a different or changed song).

@@ -1,6 +1,6 @@
 // A song's stage-1 input (the 14-channel 100 fps matrix, beats, tempo), computed by the audio
-// front-end and optionally cached on disk as safetensors (keyed by the file's path, size and mtime,
-// so a changed file is recomputed).
+// front-end and optionally cached on disk as safetensors (keyed by the file's path, size and mtime
+// and the front-end's version, so a changed file or a changed front-end is recomputed).
 #pragma once
 #include <string>
 #include <vector>

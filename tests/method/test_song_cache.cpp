@@ -101,3 +101,29 @@ TEST_CASE("song cache: analyse_song recomputes a damaged entry instead of using 
   CHECK(again.music.x == fresh.music.x);
   fs::remove_all(dir);
 }
+
+TEST_CASE("song cache: an entry written by a front-end of another version is recomputed", "[method][cache]") {
+  const std::string dir = test::make_temp_dir("songcache_version");
+  test::SynthSpec spec;
+  spec.seconds = 6;
+  const test::Synth synth = test::synthesize(spec);
+  const std::string song = dir + "/click.wav";
+  test::write_audio(song, synth.x, spec.sample_rate, 1, SF_FORMAT_WAV | SF_FORMAT_PCM_16);
+  const std::string cache = dir + "/cache";
+  const SongInput fresh = analyse_song(song, cache);
+  const std::string key = song_cache_key(song);
+  const std::string version = "|features v" + std::to_string(audio::kFeaturePipelineVersion);
+  REQUIRE(key.size() > version.size());
+  REQUIRE(key.substr(key.size() - version.size()) == version);
+  // The same song's entry as an older front-end would have keyed it, with other beats in it.
+  const std::string older = key.substr(0, key.size() - version.size()) + "|features v" +
+                            std::to_string(audio::kFeaturePipelineVersion - 1);
+  const std::string file = cache + "/" + std::to_string(std::hash<std::string>{}(key)) + ".safetensors";
+  SongInput stale = fresh;
+  stale.beats = {0.5, 1.5};
+  write_song_cache(file, older, stale);
+  const SongInput again = analyse_song(song, cache);
+  CHECK(again.beats == fresh.beats);
+  CHECK(again.music.x == fresh.music.x);
+  fs::remove_all(dir);
+}
