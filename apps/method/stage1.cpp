@@ -15,6 +15,8 @@
 #include <stdexcept>
 
 #include "apps/method/progress.h"
+#include "audio/dbn_beats.h"
+#include "audio/style_tempo.h"
 #include "core/autograd.h"
 #include "core/io.h"
 #include "core/ops.h"
@@ -437,9 +439,28 @@ std::string infer_style(nn::CAUPredictor& model, const Vocabulary& vocab, const 
   for (int w = 0; w < windows; ++w)
     for (int t = 0; t < vocab.sod(); ++t)
       if (allowed[static_cast<size_t>(t)]) mass[vocab.tags[static_cast<size_t>(t)].substr(0, 1)] += std::exp(logp.data()[w * V + t]);
+  return choose_style(mass, moves, audio::tempo_from_beats(beats));
+}
+
+std::string choose_style(const std::map<std::string, double>& mass, const std::map<std::string, int>& moves,
+                         double bpm) {
+  auto can_dance = [&](const std::string& type) {
+    auto it = moves.find(type);
+    return it != moves.end() && it->second >= kMinMoves;
+  };
+  auto tempo_fits = [&](const std::string& type) {
+    try {
+      const audio::TempoRange r = audio::style_tempo_range(type);
+      return bpm >= r.min_bpm && bpm <= r.max_bpm;
+    } catch (const std::invalid_argument&) {
+      return true;  // a type without a known range is never ruled out by the tempo
+    }
+  };
+  bool any_fits = false;
+  for (const auto& [type, x] : mass) any_fits = any_fits || (can_dance(type) && tempo_fits(type));
   std::string best;
   for (const auto& [type, x] : mass)
-    if (moves[type] >= kMinMoves && (best.empty() || x > mass[best])) best = type;
+    if (can_dance(type) && (!any_fits || tempo_fits(type)) && (best.empty() || x > mass.at(best))) best = type;
   return best;
 }
 

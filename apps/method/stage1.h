@@ -124,9 +124,16 @@ NextUnitScores predictor_scores(nn::CAUPredictor& model, const MusicMatrix& musi
 
 // The dance type the music asks for: the model's first-step distribution (previous unit SOD, no
 // history) on up to 64 windows spread over the song's beats, summed per type over the allowed CAUs,
-// averaged; the type with the most mass among those with enough allowed moves. Empty if none.
+// averaged; then choose_style with the tempo of those beats. Empty if no type can be danced.
 std::string infer_style(nn::CAUPredictor& model, const Vocabulary& vocab, const MusicMatrix& music,
                         const std::vector<double>& beats, const std::vector<bool>& allowed);
+
+// The type with the most `mass` among those with enough allowed `moves` whose tempo range
+// (audio/style_tempo.h) holds `bpm`; if none holds it, among all with enough moves (5). The model
+// alone mostly says waltz; the tempo tells a cha-cha or a tango (96-150 bpm) from a rumba or a
+// waltz (60-110) wherever the ranges do not overlap.
+std::string choose_style(const std::map<std::string, double>& mass, const std::map<std::string, int>& moves,
+                         double bpm);
 
 // Walks the song's beats; `allowed[token]` says which CAUs stage 2 can dance (have motion);
 // `unit_beats[token]` is each CAU's length in beats.

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "audio/style_tempo.h"
 #include "core/io.h"
 #include "motion/bvh.h"
 #include "motion/motion_quality.h"
@@ -27,6 +28,10 @@ TEST_CASE("dance: a shipped song gives a beat-aligned timeline, a BVH and a page
   INFO(log);
   const auto tl = nlohmann::json::parse(choreo::read_file(out + "/timeline.json"));
   REQUIRE(tl["units"].size() >= 5);
+  // The style chosen from the music is one the song's tempo is counted at.
+  const choreo::audio::TempoRange range = choreo::audio::style_tempo_range(tl["style"].get<std::string>());
+  CHECK(tl["tempo_bpm"].get<double>() >= range.min_bpm);
+  CHECK(tl["tempo_bpm"].get<double>() <= range.max_bpm);
   // Units tile the beats: each starts where the previous ended, all inside the song.
   std::ifstream bf(out + "/beats.txt");
   std::vector<double> beats;

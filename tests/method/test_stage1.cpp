@@ -262,3 +262,22 @@ TEST_CASE("stage-1 weights: options describing a model the file does not hold ar
   f.metadata["options"] = big.to_json();
   CHECK_THROWS_WITH(stage1_model_from(f), Catch::StartsWith(path + ": bad 'options' metadata") && Catch::Contains("hidden"));
 }
+
+TEST_CASE("choose_style: the type with the most mass among those the tempo fits, else among all", "[method]") {
+  const std::map<std::string, int> moves{{"C", 10}, {"R", 10}, {"T", 10}, {"W", 10}};
+  const std::map<std::string, double> mostly_waltz{{"C", 0.3}, {"R", 0.1}, {"T", 0.2}, {"W", 0.4}};
+  CHECK(choose_style(mostly_waltz, moves, 128) == "C");  // no rumba or waltz is counted at 128 bpm
+  CHECK(choose_style(mostly_waltz, moves, 145) == "T");  // above the cha-cha's 144
+  CHECK(choose_style(mostly_waltz, moves, 85) == "W");   // rumba and waltz both fit: the mass decides
+  CHECK(choose_style(mostly_waltz, moves, 65) == "R");   // below the waltz's 70
+  CHECK(choose_style(mostly_waltz, moves, 100) == "W");  // every range holds 100
+  CHECK(choose_style(mostly_waltz, moves, 200) == "W");  // none fits: the mass alone
+  CHECK(choose_style(mostly_waltz, moves, 0) == "W");    // no tempo (too few beats)
+  // A type that fits the tempo but has too few moves left is not chosen; with no danceable type
+  // that fits, the mass decides among the danceable ones.
+  const std::map<std::string, int> few_cha_cha{{"C", 4}, {"R", 10}, {"T", 10}, {"W", 10}};
+  CHECK(choose_style(mostly_waltz, few_cha_cha, 128) == "T");
+  const std::map<std::string, int> no_fast_dance{{"C", 4}, {"R", 10}, {"T", 0}, {"W", 10}};
+  CHECK(choose_style(mostly_waltz, no_fast_dance, 128) == "W");
+  CHECK(choose_style(mostly_waltz, {{"C", 1}, {"R", 2}}, 128).empty());
+}
