@@ -28,6 +28,15 @@ SongInput small_song(int frames) {
   s.duration = frames / 100.0;
   return s;
 }
+// A 6-s synthetic click track as DIR/click.wav; returns its path.
+std::string write_click_song(const std::string& dir) {
+  test::SynthSpec spec;
+  spec.seconds = 6;
+  const test::Synth synth = test::synthesize(spec);
+  const std::string song = dir + "/click.wav";
+  test::write_audio(song, synth.x, spec.sample_rate, 1, SF_FORMAT_WAV | SF_FORMAT_PCM_16);
+  return song;
+}
 }  // namespace
 
 TEST_CASE("song cache: an entry serves its own key only and round-trips", "[method][cache]") {
@@ -79,12 +88,7 @@ TEST_CASE("song cache: damaged entries are refused naming the file", "[method][c
 
 TEST_CASE("song cache: analyse_song recomputes a damaged entry instead of using it", "[method][cache]") {
   const std::string dir = test::make_temp_dir("songcache_song");
-  test::SynthSpec spec;
-  spec.seconds = 6;
-  const test::Synth synth = test::synthesize(spec);
-  const std::string song = dir + "/click.wav";
-  test::write_audio(song, synth.x, spec.sample_rate, 1, SF_FORMAT_WAV | SF_FORMAT_PCM_16);
-  const std::string cache = dir + "/cache";
+  const std::string song = write_click_song(dir), cache = dir + "/cache";
   const SongInput fresh = analyse_song(song, cache);
   REQUIRE(fresh.music.channels == 14);
   // Overwrite the entry analyse_song wrote with a 3-channel matrix under the song's own key.
@@ -104,12 +108,7 @@ TEST_CASE("song cache: analyse_song recomputes a damaged entry instead of using 
 
 TEST_CASE("song cache: an entry written by a front-end of another version is recomputed", "[method][cache]") {
   const std::string dir = test::make_temp_dir("songcache_version");
-  test::SynthSpec spec;
-  spec.seconds = 6;
-  const test::Synth synth = test::synthesize(spec);
-  const std::string song = dir + "/click.wav";
-  test::write_audio(song, synth.x, spec.sample_rate, 1, SF_FORMAT_WAV | SF_FORMAT_PCM_16);
-  const std::string cache = dir + "/cache";
+  const std::string song = write_click_song(dir), cache = dir + "/cache";
   const SongInput fresh = analyse_song(song, cache);
   const std::string key = song_cache_key(song);
   const std::string version = "|features v" + std::to_string(audio::kFeaturePipelineVersion);
