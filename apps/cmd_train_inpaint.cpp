@@ -1,6 +1,7 @@
 // `choreo train-inpaint`: trains the two stage-2 inpainting sub-models (joint rotations with the
 // geodesic loss, root with L1) on 192-frame windows of the solved captures, and reports how they
 // compare with linear blending on a held-out capture.
+#include <charconv>
 #include <iostream>
 
 #include "apps/cli.h"
@@ -113,6 +114,10 @@ int run_train_inpaint(const std::vector<std::string>& given) {
   InpaintModels models;
   InpaintReport r = train_inpaint(models, train, val, opt);
   auto num = [](double v) { return std::to_string(v); };
+  auto shortest_text = [](double v) {
+    char buf[64];
+    return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+  };
   auto figures = [&] {
     return "held-out gaps (" + std::to_string(r.val_windows) + " windows of " + std::to_string(opt.gap) +
            " frames), inpainted vs linear blend: joint " + num(r.val_inpaint.joint_deg) + " vs " + num(r.val_linear.joint_deg) +
@@ -124,9 +129,19 @@ int run_train_inpaint(const std::vector<std::string>& given) {
     std::cout << "the one-net ablation after " << r.steps << " steps (no weights written)\n" << figures();
     return 0;
   }
+  // The recipe travels with the weights, so a file says how it was trained (every option that
+  // changes what is learned; numbers in their shortest text that reads back exactly).
   save_inpaint_models(models, prefix,
                       {{"model", "InpaintNet"}, {"seed", std::to_string(opt.seed)}, {"steps", std::to_string(r.steps)},
                        {"batch", std::to_string(opt.batch)}, {"plan", opt.plan}, {"gap", std::to_string(opt.gap)},
+                       {"lr", shortest_text(opt.lr)}, {"init", opt.init}, {"zero_init", opt.zero_init ? "1" : "0"},
+                       {"mirror", opt.mirror ? "1" : "0"}, {"ablation", ablation}, {"loss_region", opt.loss_region},
+                       {"path_weight", shortest_text(opt.path_weight)}, {"foot_weight", shortest_text(opt.foot_weight)},
+                       {"velocity_weight", shortest_text(opt.velocity_weight)},
+                       {"foot_velocity_weight", shortest_text(opt.foot_velocity_weight)},
+                       {"schedule", opt.schedule}, {"patience", std::to_string(opt.patience)},
+                       {"ridge_lambda", args.get("--ridge-lambda")},
+                       {"ridge_context", std::to_string(opt.ridge_context)}, {"ridge_modes", std::to_string(opt.ridge_modes)},
                        {"val_capture", args.get("--val")}, {"excluded_captures", args.get("--exclude")},
                        {"val_windows", std::to_string(r.val_windows)},
                        {"val_deg_inpaint", num(r.val_inpaint.joint_deg)}, {"val_deg_linear", num(r.val_linear.joint_deg)},

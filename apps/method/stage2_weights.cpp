@@ -21,8 +21,9 @@ void save_inpaint_models(const InpaintModels& models, const std::string& prefix,
   meta_j["options"] = models.joint->options.to_json();
   meta_r["part"] = "root";
   if (models.root_ridge) {
-    meta_r["root_model"] = "ridge";  // a Linear((G + 2C)·7, (G + 1)·7): root_ridge.h
+    meta_j["root_model"] = meta_r["root_model"] = "ridge";  // a Linear((G + 2C)·7, (G + 1)·7): root_ridge.h
   } else {
+    meta_j["root_model"] = meta_r["root_model"] = "unet";
     meta_r["options"] = models.root->options.to_json();
   }
   meta_j["gap_input"] = meta_r["gap_input"] = models.gap_input;
@@ -82,8 +83,10 @@ InpaintModels load_inpaint_models(const std::string& prefix) {
     require_regular_file(path);  // a folder reads as a huge size, a FIFO blocks
     SafetensorsFile f = load_safetensors(path);
     auto rm = f.metadata.find("root_model");
-    if (std::string(part) == "root" && rm != f.metadata.end()) {
-      if (rm->second != "ridge") throw std::runtime_error(path + ": bad 'root_model' metadata '" + rm->second + "' (ridge)");
+    // Files written before the root could be a ridge fit hold no key: a U-Net.
+    if (std::string(part) == "root" && rm != f.metadata.end() && rm->second != "unet") {
+      if (rm->second != "ridge")
+        throw std::runtime_error(path + ": bad 'root_model' metadata '" + rm->second + "' (unet or ridge)");
       models.root_ridge = root_ridge_from(f);
       continue;
     }

@@ -10,12 +10,16 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <thread>
 
 #include "core/io.h"
+#include "core/safetensors.h"
 #include "tests/support/shared_data.h"
 
 using namespace choreo::test;
+using choreo::load_safetensors;
+using choreo::SafetensorsFile;
 namespace fs = std::filesystem;
 
 namespace {
@@ -94,6 +98,18 @@ TEST_CASE("train-inpaint: the pair killed with SIGKILL and resumed ends with the
   std::string out;
   REQUIRE(run_command(base + " --threads 1 -o " + dir + "/whole --log " + dir + "/whole.log", &out) == 0);
   INFO(out);
+  {  // The recipe travels with the weights.
+    const SafetensorsFile joint = load_safetensors(dir + "/whole_joint.safetensors");
+    const SafetensorsFile root = load_safetensors(dir + "/whole_root.safetensors");
+    for (const auto& [key, value] : std::map<std::string, std::string>{{"loss_region", "gap"}, {"path_weight", "1"},
+                                                                        {"foot_weight", "1"}, {"mirror", "1"},
+                                                                        {"init", "he"}, {"zero_init", "1"},
+                                                                        {"schedule", "plateau"}, {"root_model", "unet"}}) {
+      INFO(key);
+      CHECK(joint.metadata.at(key) == value);
+      CHECK(root.metadata.at(key) == value);
+    }
+  }
   for (const char* threads : {"1", "2"}) {
     {
       INFO("killed and resumed at " << threads << " thread(s)");
