@@ -51,11 +51,15 @@ int run_eval_tempo(const std::vector<std::string>& argv) {
       .option("--tolerance", "FRACTION", "relative tempo tolerance of a level match", "0.04")
       .option("--tracking", "MODE", "tempo range: beats (55-215 bpm, as `choreo beats`), auto (the four dances',\n"
                                     "as `choreo dance`), dance (each song's own, as --style C|R|T|W)", "beats")
+      .option("--transition-lambda", "X", "the tracker's tempo-change penalty (default: the pipeline's, " +
+                                              std::to_string(int(pipeline_dbn_options().transition_lambda)) + "; madmom's is 100)")
       .option("-o", "FILE", "also write the Markdown table to FILE");
   if (!args.parse(argv)) return 0;
   const std::string dir = args.get("--data");
   const std::string madmom_dir = args.has("--madmom") ? args.get("--madmom") : dir + "/beats_madmom";
   const double tol = args.get_double("--tolerance", 0.001, 0.5);
+  const double lambda = args.has("--transition-lambda") ? args.get_double("--transition-lambda", 1, 1e5)
+                                                        : pipeline_dbn_options().transition_lambda;
   std::vector<GridDance> songs;
   for (const GridDance& d : read_grid_dances(dir))
     if (fs::exists(d.music_path(dir))) songs.push_back(d);
@@ -97,6 +101,7 @@ int run_eval_tempo(const std::vector<std::string>& argv) {
       const Audio a = load_audio(d.music_path(dir), &info, dopt);
       if (info.truncated) r.note = "file truncated";
       FeatureOptions fo;
+      fo.dbn.transition_lambda = lambda;
       if (tracking != "beats") use_style_tempo(fo.dbn, tracking == "auto" ? "auto" : d.style);
       const SongFeatures f = extract_features(a.samples, fo);
       r.duration = a.duration();
